@@ -1,0 +1,1 @@
+# emalive_add_bench(...) calls, one per benchmark

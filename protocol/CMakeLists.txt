@@ -1,0 +1,8 @@
+# emalive_protocol: file formats, device link framing, stream messages. std + nlohmann-json; no threads.
+add_library(emalive_protocol STATIC)
+target_include_directories(emalive_protocol PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(emalive_protocol PUBLIC nlohmann_json::nlohmann_json PRIVATE ZLIB::ZLIB)
+target_sources(emalive_protocol PRIVATE format_error.cpp)
+# Each folder lists its own sources.
+include(formats/sources.cmake)
+include(link/sources.cmake)

@@ -1,0 +1,9 @@
+# emalive_core: AG500 model, simulator, solver, head correction, rig. Eigen only; no I/O, no threads.
+add_library(emalive_core STATIC)
+target_include_directories(emalive_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(emalive_core PUBLIC Eigen3::Eigen)
+target_sources(emalive_core PRIVATE library_anchor.cpp)
+include(model/sources.cmake)
+include(sim/sources.cmake)
+include(solve/sources.cmake)
+include(rig/sources.cmake)

@@ -1,0 +1,1 @@
+# Tests of cli/ (emalive_add_test calls).

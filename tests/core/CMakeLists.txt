@@ -1,0 +1,1 @@
+# Tests of core/ (emalive_add_test calls).

@@ -1,0 +1,1 @@
+# Tests of drivers/ (emalive_add_test calls).

@@ -1,0 +1,1 @@
+# Tests of protocol/ (emalive_add_test calls).

@@ -1,0 +1,1 @@
+# Tests of rig/ (emalive_add_test calls).
