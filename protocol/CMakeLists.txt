@@ -6,3 +6,5 @@ target_sources(emalive_protocol PRIVATE format_error.cpp)
 # Each folder lists its own sources.
 include(formats/sources.cmake)
 include(link/sources.cmake)
+include(mesh/sources.cmake)
+target_sources(emalive_protocol PRIVATE calibration/tapad_ini.cpp)

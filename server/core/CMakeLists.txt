@@ -2,7 +2,6 @@
 add_library(emalive_core STATIC)
 target_include_directories(emalive_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(emalive_core PUBLIC Eigen3::Eigen)
-target_sources(emalive_core PRIVATE library_anchor.cpp)
 include(model/sources.cmake)
 include(sim/sources.cmake)
 include(solve/sources.cmake)

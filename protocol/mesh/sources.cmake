@@ -1,0 +1,1 @@
+target_sources(emalive_protocol PRIVATE)
