@@ -1,1 +1,4 @@
 # Tests of protocol/ (emalive_add_test calls).
+emalive_add_test(formats_test
+  SOURCES amp_stream_test.cpp pos_stream_test.cpp carstens_txt_test.cpp est_track_test.cpp bvh_test.cpp
+  LIBS emalive_protocol)

@@ -1,0 +1,11 @@
+// libFuzzer target: the ag50x amp reader on arbitrary bytes (see fuzz_formats_common.hpp).
+#include "tests/fuzz/fuzz_formats_common.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using namespace emalive;
+  static const fuzz::TempInput input(".amp");
+  const std::string& path = input.path();
+  if (!fuzz::writeInput(path, data, size)) return 0;
+  fuzz::readAmp(path, protocol::SweepFormat::Ag50xAmp, size % 2 == 0);
+  return 0;
+}

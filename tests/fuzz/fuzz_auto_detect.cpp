@@ -1,0 +1,11 @@
+// libFuzzer target: format detection then whichever position reader it picks (see fuzz_formats_common.hpp).
+#include "tests/fuzz/fuzz_formats_common.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using namespace emalive;
+  static const fuzz::TempInput input(".dat");
+  const std::string& path = input.path();
+  if (!fuzz::writeInput(path, data, size)) return 0;
+  fuzz::readPos(path, protocol::SweepFormat::Auto);
+  return 0;
+}

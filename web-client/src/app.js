@@ -1,0 +1,292 @@
+// The viewer: connection, decoding, state, the render loop and the controls. Frames are state,
+// not events: every message is decoded on arrival into preallocated arrays (the mesh decoder's
+// array is the tongue's GPU buffer source), and the newest state is drawn once per animation
+// frame. window.emalive exposes stats and probes for tests (docs/viewer.md).
+import { classify, checkHello, subscribeMessage, pingMessage, commandMessage, parseMeshTopology } from './protocol/messages.js';
+import { CoilFrame, decodeCoils, decodeCoilsJson, STATUS_NAMES } from './protocol/coils_decoder.js';
+import { MeshDecoder } from './protocol/mesh_decoder.js';
+import { BvhStream } from './protocol/bvh.js';
+import { ClockSync } from './protocol/clock.js';
+import { CoilHistory, SeqTracker } from './state/history.js';
+import { classifySensors, defaultPlotSensors } from './state/sensors.js';
+import { Connection } from './net/connection.js';
+import { Midsagittal } from './view/midsagittal.js';
+import { Plots } from './view/plots.js';
+import { StatusBar } from './view/statusbar.js';
+import { Controls } from './view/controls.js';
+
+const HISTORY_S = 30;
+const nowS = () => (performance.timeOrigin + performance.now()) / 1000;
+
+export class App {
+  constructor({ wsUrl, httpBase, viewerToken, options, Scene3D, webglError }) {
+    this.wsUrl = wsUrl; this.httpBase = httpBase; this.viewerToken = viewerToken; this.options = options;
+    this.stats = { frames: 0, lastSeq: -1, dropped: 0, decodeMs: 0, latencyMs: NaN, fps: 0,
+      rxFps: 0, meshFrames: 0, bvhFrames: 0, rendered: 0, superseded: 0, serverSkipped: 0, discontinuities: 0,
+      decodeErrors: 0, render3dMs: 0, clockOffsetMs: NaN, rttMs: NaN, reconnects: 0, connection: 'idle' };
+    this.coils = new CoilFrame(16);
+    this.mesh = new MeshDecoder(0);
+    this.bvh = new BvhStream();
+    this.clock = new ClockSync();
+    this.seq = new SeqTracker();
+    this.hello = null; this.status = null; this.topology = null;
+    this.coilsNew = false; this.meshNew = false; this.receivedSinceRender = 0;
+    this.pending = new Map(); this.cmdId = 0;
+    this.controlToken = sessionStorage.getItem('emalive.controlToken') || '';
+
+    this.mid = new Midsagittal(document.getElementById('midsagittal'));
+    this.plots = new Plots(document.getElementById('plots'), document.getElementById('readout'));
+    this.statusBar = new StatusBar(this);
+    this.controls = new Controls(this);
+    this.scene = null;
+    if (Scene3D) {
+      try { this.scene = new Scene3D(document.getElementById('view3d')); } catch (e) { webglError = `WebGL failed to start (${e.message}).`; }
+    }
+    if (!this.scene) this.controls.showWebglMessage(webglError || 'WebGL is unavailable.');
+
+    this.connection = new Connection(this.wsUrl, {
+      onOpen: () => {},
+      onMessage: (d) => this.onMessage(d),
+      onClose: (code, reason) => this.onClose(code, reason),
+      onStateChange: (s) => { this.stats.connection = s; this.statusBar.dirty = true; },
+    });
+    this.fpsWindow = { t: performance.now(), rendered: 0, received: 0 };
+    this.decodeAcc = 0; this.decodeCount = 0;
+    this.lastPlot = 0; this.lastStatusBar = 0;
+    this.expose();
+    this.connection.connect();
+    requestAnimationFrame((t) => this.frame(t));
+  }
+
+  // ---- messages
+  onMessage(data) {
+    try {
+      const m = classify(data);
+      if (m.kind === 'binary') return this.onBinary(m.data);
+      if (m.kind === 'bvh') { if (this.bvh.push(m.text) === 'frame') this.stats.bvhFrames++; return; }
+      const msg = m.msg;
+      switch (msg.type) {
+        case 'hello': return this.onHello(msg);
+        case 'status': this.status = msg; this.stats.serverSkipped = msg.client?.skipped ?? this.stats.serverSkipped; this.statusBar.dirty = true; this.controls.fromStatus(msg); return;
+        case 'coils': { const t0 = performance.now(); decodeCoilsJson(msg, this.coils); this.afterCoils(performance.now() - t0); return; }
+        case 'pong': this.clock.addSample(msg.t_client, msg.t_server, nowS()); this.stats.clockOffsetMs = this.clock.offset * 1000; this.stats.rttMs = this.clock.rtt * 1000; return;
+        case 'ack': return this.onAck(msg);
+        case 'error': this.statusBar.message(`server: ${msg.code}: ${msg.message}`); return;
+        default: return; // newer message types: ignored (protocol.md: additions keep the version)
+      }
+    } catch (e) {
+      this.stats.decodeErrors++;
+      this.statusBar.message(e.message);
+      console.warn(e);
+    }
+  }
+
+  onBinary(buf) {
+    const t0 = performance.now();
+    const kind = new Uint8Array(buf, 0, Math.min(1, buf.byteLength))[0];
+    if (kind === 2) {
+      try { this.mesh.decode(buf); } catch (e) { this.resubscribeForKeyframe(); throw e; }
+      this.stats.meshFrames++;
+      this.meshNew = true;
+      this.decodeAcc += performance.now() - t0; this.decodeCount++;
+      return;
+    }
+    decodeCoils(buf, this.coils);
+    this.afterCoils(performance.now() - t0);
+  }
+
+  afterCoils(decodeMs) {
+    const h = this.coils.header;
+    const step = Math.max(1, Math.round((this.hello?.rate || 200) / this.subscribedRate()));
+    this.seq.push(h.seq, step, (this.hello?.rate || 200) * 2, performance.now());
+    this.stats.frames++;
+    this.stats.lastSeq = h.seq;
+    this.stats.dropped = this.seq.gaps;
+    this.stats.discontinuities = this.seq.discontinuities;
+    this.decodeAcc += decodeMs; this.decodeCount++;
+    this.fpsWindow.received++;
+    if (this.history) {
+      if (this.seq.discontinuities !== this.lastDisc) { this.history.clear(); this.scene?.clearTrails(); this.lastDisc = this.seq.discontinuities; }
+      this.history.push(h.tDevice, this.coils.pos);
+    }
+    if (this.coilsNew) this.stats.superseded++;
+    this.coilsNew = true;
+  }
+
+  async onHello(msg) {
+    this.hello = checkHello(msg);
+    if (this.hadSession) this.stats.reconnects++; // sessions after the first one
+    this.hadSession = true;
+    this.connection.helloReceived();
+    this.seq.reset(); this.lastDisc = 0; this.clock.reset();
+    this.info = classifySensors(this.hello.sensors, this.hello.referenceSensors);
+    this.history = new CoilHistory(this.info.length, Math.ceil(HISTORY_S * this.subscribedRate() * 1.2) + 16);
+    const keep = (this.plotSelection || []).filter((i) => i < this.info.length);
+    this.plots.configure(this.info, this.history, keep.length ? keep : defaultPlotSensors(this.info));
+    this.controls.fromHello(this.hello, this.info);
+    this.mid.setSensors(this.info);
+    this.scene?.setSensors(this.info);
+    this.statusBar.dirty = true;
+    const streams = ['coils', 'status', 'bvh', 'mesh'].filter((s) => this.hello.streams.includes(s) && (s !== 'mesh' || this.hello.rig));
+    this.connection.send(subscribeMessage({ streams, format: this.options.format, rate: this.subscribedRate(), meshEncoding: this.options.meshEncoding }));
+    this.startPings();
+    if (this.hello.rig) await this.loadTopology(this.hello.rig);
+    else { this.topology = null; this.mid.setTopology(null); this.scene?.setTopology(null); }
+  }
+
+  subscribedRate() { return Math.min(this.options.rate, this.hello?.rate || this.options.rate); }
+
+  async loadTopology(rig) {
+    const url = new URL(rig.mesh || '/api/mesh', this.httpBase);
+    if (this.viewerToken) url.searchParams.set('token', this.viewerToken);
+    try {
+      const r = await fetch(url);
+      if (!r.ok) throw new Error(`GET ${url.pathname}: HTTP ${r.status}`);
+      this.topology = parseMeshTopology(await r.json());
+    } catch (e) {
+      this.statusBar.message(`mesh topology: ${e.message}`);
+      this.topology = null;
+      return;
+    }
+    if (this.mesh.vertexCount !== this.topology.tongue.vertexCount) this.mesh.resize(this.topology.tongue.vertexCount);
+    // seed with the rest pose until the first mesh message arrives
+    if (this.stats.meshFrames === 0) this.mesh.positions.set(this.topology.tongue.vertices);
+    this.scene?.setTopology(this.topology, this.mesh.positions);
+    this.mid.setTopology(this.topology);
+    this.mid.update(this.mesh.positions, this.stats.meshFrames ? this.mesh.jaw : IDENTITY_JAW);
+    this.meshNew = true;
+  }
+
+  resubscribeForKeyframe() {
+    // the decoder refuses deltas after an error; a fresh subscribe makes the server send a
+    // keyframe. At most once a second: the deltas still in flight fail too, and the server
+    // closes clients that send too many messages.
+    if (!this.hello) return;
+    const now = performance.now();
+    if (now - (this.lastResubscribe || -Infinity) < 1000) return;
+    this.lastResubscribe = now;
+    const streams = ['coils', 'status', 'bvh', 'mesh'].filter((s) => this.hello.streams.includes(s) && (s !== 'mesh' || this.hello.rig));
+    this.connection.send(subscribeMessage({ streams, format: this.options.format, rate: this.subscribedRate(), meshEncoding: this.options.meshEncoding }));
+  }
+
+  startPings() {
+    clearInterval(this.pingTimer);
+    const ping = () => this.connection.send(pingMessage(nowS()));
+    ping(); setTimeout(ping, 150); setTimeout(ping, 400);
+    this.pingTimer = setInterval(ping, 2000);
+  }
+
+  onClose(code, reason) {
+    clearInterval(this.pingTimer);
+    for (const [, p] of this.pending) p.resolve({ ok: false, error: 'connection closed' });
+    this.pending.clear();
+    this.statusBar.message(`connection closed (${code}${reason ? `: ${reason}` : ''})`);
+    this.bvh.reset();
+  }
+
+  // ---- commands
+  async command(name, args = {}) {
+    if (!this.hello) return { ok: false, error: 'not connected' };
+    if (this.hello.tokenRequired && !this.controlToken) {
+      const t = await this.controls.askToken();
+      if (!t) return { ok: false, error: 'no control token' };
+      this.controlToken = t; sessionStorage.setItem('emalive.controlToken', t);
+    }
+    const id = `c${++this.cmdId}`;
+    const p = new Promise((resolve) => this.pending.set(id, { resolve, name }));
+    if (!this.connection.send(commandMessage(id, name, args, this.hello.tokenRequired ? this.controlToken : undefined))) {
+      this.pending.delete(id); return { ok: false, error: 'not connected' };
+    }
+    setTimeout(() => { if (this.pending.has(id)) { this.pending.get(id).resolve({ ok: false, error: 'no ack within 5 s' }); this.pending.delete(id); } }, 5000);
+    const ack = await p;
+    if (!ack.ok) {
+      this.statusBar.message(`${name}: ${ack.error}`);
+      if (/unauthori[sz]ed|token/i.test(ack.error || '')) { this.controlToken = ''; sessionStorage.removeItem('emalive.controlToken'); }
+    } else this.statusBar.message('');
+    return ack;
+  }
+
+  onAck(msg) {
+    const p = this.pending.get(msg.id);
+    if (!p) return;
+    this.pending.delete(msg.id);
+    p.resolve(msg);
+    if (msg.ok && p.name === 'seek') this.seq.expectJump(performance.now());
+    if (msg.ok) this.controls.fromAck(p.name, msg.result || {});
+  }
+
+  // ---- render loop
+  frame(t) {
+    requestAnimationFrame((tt) => this.frame(tt));
+    let drew = false;
+    if (this.topology && this.scene && this.scene.tongueAttr && this.scene.tongueAttr.array !== this.mesh.positions
+        && this.mesh.vertexCount === this.topology.tongue.vertexCount) {
+      this.scene.setTopology(this.topology, this.mesh.positions); // the decoder reallocated (vertex count changed)
+    }
+    if (this.meshNew && this.topology) {
+      this.scene?.tongueChanged();
+      this.scene?.setJaw(this.mesh.jaw);
+      this.mid.update(this.mesh.positions, this.mesh.jaw);
+      this.meshNew = false;
+      drew = true;
+    }
+    if (this.coilsNew) {
+      this.scene?.setCoils(this.coils);
+      this.coilsNew = false;
+      drew = true;
+      if (this.clock.ready) {
+        this.stats.latencyMs = this.clock.latency(nowS(), this.coils.header.tReceived) * 1000;
+      }
+    }
+    if (drew || this.mid.dirty) this.mid.draw(this.coils);
+    let drew3d = false;
+    if (this.scene) {
+      const r0 = performance.now();
+      drew3d = this.scene.render();
+      if (drew3d) this.stats.render3dMs = performance.now() - r0;
+    }
+    if (drew) { this.stats.rendered++; this.fpsWindow.rendered++; }
+    if (drew3d) { this.stats.rendered3d = (this.stats.rendered3d || 0) + 1; }
+    if (t - this.fpsWindow.t >= 1000) {
+      const dt = (t - this.fpsWindow.t) / 1000;
+      this.stats.fps = this.fpsWindow.rendered / dt; this.stats.rxFps = this.fpsWindow.received / dt;
+      // mean decode time per message over the last second (performance.now() is coarse, ~0.1 ms)
+      if (this.decodeCount) this.stats.decodeMs = this.decodeAcc / this.decodeCount;
+      // A software rasteriser competes with decoding for the CPU: when frames queue up (latency
+      // grows) draw the 3D view less often, and more often again once the queue has drained.
+      if (this.scene?.software && Number.isFinite(this.stats.latencyMs)) {
+        const sc = this.scene;
+        if (this.stats.latencyMs > 80) sc.minIntervalMs = Math.min(1000, sc.minIntervalMs * (this.stats.latencyMs > 250 ? 2.5 : 1.6));
+        else if (this.stats.latencyMs < 30) sc.minIntervalMs = Math.max(50, sc.minIntervalMs / 1.2);
+        this.stats.render3dIntervalMs = sc.minIntervalMs;
+      }
+      this.decodeAcc = 0; this.decodeCount = 0;
+      this.fpsWindow = { t, rendered: 0, received: 0 };
+      this.statusBar.dirty = true;
+    }
+    if (t - this.lastPlot > 66) { this.plots.update(this.coils, STATUS_NAMES); this.lastPlot = t; this.controls.updateTargetReadout(); }
+    if (t - this.lastStatusBar > 250 && this.statusBar.dirty) { this.statusBar.render(); this.lastStatusBar = t; }
+  }
+
+  // ---- test and debugging probes
+  expose() {
+    const app = this;
+    window.emalive = {
+      stats: this.stats,
+      get hello() { return app.hello; },
+      get status() { return app.status; },
+      tongueVertexCount: () => app.mesh.vertexCount,
+      tongueVertices: () => Array.from(app.mesh.positions),
+      tongueVertexChecksum: () => { let s = 0; const p = app.mesh.positions; for (let i = 0; i < p.length; i++) s += p[i] * ((i % 7) + 1); return s; },
+      recentSeqs: () => app.seq.recent.slice(),
+      coils: () => ({ seq: app.coils.header.seq, tDevice: app.coils.header.tDevice, pos: Array.from(app.coils.pos.subarray(0, app.coils.count * 3)), status: Array.from(app.coils.status.subarray(0, app.coils.count)) }),
+      bvhPose: () => (app.bvh.pose ? { names: app.bvh.header.joints.map((j) => j.name), pos: Array.from(app.bvh.pose.pos), axis: Array.from(app.bvh.pose.axis) } : null),
+      targetDistance: () => ({ ...app.mid.distance }),
+      midsagittalSegments: () => app.mid.tongueN,
+      webgl: () => Boolean(app.scene),
+      command: (name, args) => app.command(name, args),
+    };
+  }
+}
+
+const IDENTITY_JAW = Float32Array.from([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0]);

@@ -1,0 +1,150 @@
+// The midsagittal 2D view (y = 0, anterior to the right, up is up): tongue contour cut from the
+// deformed mesh, palate contour, jaw cut, lips, coils (projected, with their axis), an optional
+// target contour and the distance to it. Canvas 2D: works without WebGL.
+import { sliceMesh, contourDistance } from '../geom/slice.js';
+import { applyJaw } from '../protocol/mesh_decoder.js';
+
+export class Midsagittal {
+  constructor(canvas) {
+    this.canvas = canvas;
+    this.ctx = canvas.getContext('2d');
+    this.view = { x0: -100, x1: 40, z0: -55, z1: 40 }; // mm, refit from the topology
+    this.tongueSegs = new Float32Array(0); this.tongueN = 0;
+    this.jawSegs = new Float32Array(0); this.jawN = 0;
+    this.palateSegs = null; this.palateN = 0; this.palateLine = null;
+    this.target = null; this.targetN = 0;
+    this.distance = { meanMm: NaN, maxMm: NaN };
+    this.dirty = true;
+    new ResizeObserver(() => { this.resize(); }).observe(canvas);
+    this.resize();
+  }
+
+  resize() {
+    const dpr = Math.min(window.devicePixelRatio || 1, 2);
+    const w = Math.max(1, this.canvas.clientWidth), h = Math.max(1, this.canvas.clientHeight);
+    this.canvas.width = Math.round(w * dpr); this.canvas.height = Math.round(h * dpr);
+    this.cssW = w; this.cssH = h; this.dpr = dpr;
+    this.dirty = true;
+  }
+
+  setTopology(topo) {
+    this.topo = topo;
+    if (!topo) { this.tongueN = this.jawN = this.palateN = 0; this.palateLine = null; return; }
+    this.tongueSegs = new Float32Array((topo.tongue.triangles.length / 3) * 4);
+    if (topo.jaw) { this.jawSegs = new Float32Array((topo.jaw.triangles.length / 3) * 4); this.jawWork = new Float32Array(topo.jaw.vertices.length); }
+    this.palateLine = topo.palateContour;
+    if (!this.palateLine && topo.palate) {
+      this.palateSegs = new Float32Array((topo.palate.triangles.length / 3) * 4);
+      this.palateN = sliceMesh(topo.palate.vertices, topo.palate.triangles, this.palateSegs);
+    }
+    // fit the view around every part, with margins for lips and labels
+    let x0 = Infinity, x1 = -Infinity, z0 = Infinity, z1 = -Infinity;
+    for (const part of [topo.tongue, topo.jaw, topo.palate]) {
+      if (!part) continue;
+      const v = part.vertices;
+      for (let i = 0; i < v.length; i += 3) { x0 = Math.min(x0, v[i]); x1 = Math.max(x1, v[i]); z0 = Math.min(z0, v[i + 2]); z1 = Math.max(z1, v[i + 2]); }
+    }
+    if (Number.isFinite(x0)) this.view = { x0: x0 - 12, x1: Math.max(x1, 0) + 30, z0: z0 - 20, z1: z1 + 25 };
+    this.dirty = true;
+  }
+
+  setSensors(info) { this.sensors = info; this.dirty = true; }
+
+  update(tonguePositions, jaw) {
+    if (!this.topo) return;
+    if (tonguePositions && tonguePositions.length === this.topo.tongue.vertices.length) {
+      this.tongueN = sliceMesh(tonguePositions, this.topo.tongue.triangles, this.tongueSegs);
+    }
+    if (this.topo.jaw && jaw) {
+      applyJaw(jaw, this.topo.jaw.vertices, this.jawWork);
+      this.jawN = sliceMesh(this.jawWork, this.topo.jaw.triangles, this.jawSegs);
+    }
+    if (this.target) this.distance = contourDistance(this.tongueSegs, this.tongueN, this.target, this.targetN);
+    this.dirty = true;
+  }
+
+  setTarget() {
+    if (this.tongueN === 0) return false;
+    this.target = this.tongueSegs.slice(0, this.tongueN * 4); this.targetN = this.tongueN;
+    this.distance = contourDistance(this.tongueSegs, this.tongueN, this.target, this.targetN);
+    this.dirty = true; return true;
+  }
+  clearTarget() { this.target = null; this.targetN = 0; this.distance = { meanMm: NaN, maxMm: NaN }; this.dirty = true; }
+
+  draw(coils) {
+    const { ctx, dpr, cssW: W, cssH: H } = this;
+    const v = this.view;
+    const s = Math.min(W / (v.x1 - v.x0), H / (v.z1 - v.z0));
+    const ox = (W - s * (v.x1 - v.x0)) / 2 - s * v.x0, oz = (H - s * (v.z1 - v.z0)) / 2 + s * v.z1;
+    const X = (x) => ox + s * x, Z = (z) => oz - s * z;
+    ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
+    ctx.fillStyle = '#0f141a'; ctx.fillRect(0, 0, W, H);
+
+    // 10 mm grid, axes through the incisor origin, scale bar
+    ctx.lineWidth = 1; ctx.strokeStyle = '#1b232d'; ctx.beginPath();
+    for (let x = Math.ceil(v.x0 / 10) * 10; x <= v.x1; x += 10) { ctx.moveTo(X(x), 0); ctx.lineTo(X(x), H); }
+    for (let z = Math.ceil(v.z0 / 10) * 10; z <= v.z1; z += 10) { ctx.moveTo(0, Z(z)); ctx.lineTo(W, Z(z)); }
+    ctx.stroke();
+    ctx.strokeStyle = '#2c3948'; ctx.beginPath(); ctx.moveTo(X(0), 0); ctx.lineTo(X(0), H); ctx.moveTo(0, Z(0)); ctx.lineTo(W, Z(0)); ctx.stroke();
+    ctx.fillStyle = '#7d8896'; ctx.font = '11px system-ui, sans-serif';
+    ctx.fillRect(12, H - 14, 10 * s, 2); ctx.fillText('10 mm', 12, H - 18);
+
+    const segs = (a, n, color, width, dash) => {
+      if (!n) return;
+      ctx.strokeStyle = color; ctx.lineWidth = width; ctx.setLineDash(dash || []); ctx.lineCap = 'round';
+      ctx.beginPath();
+      for (let i = 0; i < n * 4; i += 4) { ctx.moveTo(X(a[i]), Z(a[i + 1])); ctx.lineTo(X(a[i + 2]), Z(a[i + 3])); }
+      ctx.stroke(); ctx.setLineDash([]);
+    };
+    // palate
+    if (this.palateLine) {
+      const p = this.palateLine;
+      ctx.strokeStyle = '#aab4c0'; ctx.lineWidth = 2; ctx.beginPath();
+      for (let i = 0; i < p.length; i += 2) (i ? ctx.lineTo(X(p[i]), Z(p[i + 1])) : ctx.moveTo(X(p[i]), Z(p[i + 1])));
+      ctx.stroke();
+    } else segs(this.palateSegs, this.palateN, '#aab4c0', 2);
+    segs(this.jawSegs, this.jawN, '#d8cfbd', 1.6);
+    if (this.target) segs(this.target, this.targetN, '#4aa3ff', 1.6, [5, 4]);
+    segs(this.tongueSegs, this.tongueN, '#ef7b86', 2.4);
+
+    // lips: a soft shape at each lip coil
+    if (coils && this.sensors) {
+      for (const si of this.sensors) {
+        if (si.group !== 'lip' || si.index >= coils.count) continue;
+        const i = si.index, x = coils.pos[i * 3], z = coils.pos[i * 3 + 2];
+        if (!Number.isFinite(x) || coils.status[i] > 1) continue;
+        ctx.fillStyle = 'rgba(201, 110, 120, 0.35)'; ctx.strokeStyle = '#c96e78'; ctx.lineWidth = 1.2;
+        ctx.beginPath(); ctx.ellipse(X(x - 3), Z(z + (si.upper ? 2 : -2)), 7 * s, 4 * s, 0, 0, Math.PI * 2); ctx.fill(); ctx.stroke();
+      }
+      // coils: projected position, axis tick, name
+      for (const si of this.sensors) {
+        const i = si.index;
+        if (i >= coils.count || si.group === 'unused') continue;
+        const x = coils.pos[i * 3], z = coils.pos[i * 3 + 2];
+        const bad = coils.status[i] > 1 || !Number.isFinite(x);
+        if (bad) continue;
+        const px = X(x), pz = Z(z);
+        ctx.strokeStyle = si.color; ctx.lineWidth = 1.5;
+        ctx.beginPath(); ctx.moveTo(px, pz); ctx.lineTo(px + 9 * coils.axis[i * 3], pz - 9 * coils.axis[i * 3 + 2]); ctx.stroke();
+        ctx.fillStyle = si.group === 'reference' ? '#0f141a' : si.color;
+        ctx.beginPath(); ctx.arc(px, pz, si.group === 'reference' ? 3 : 4, 0, Math.PI * 2); ctx.fill(); ctx.stroke();
+        ctx.fillStyle = si.group === 'reference' ? '#7d8896' : '#d3dae3';
+        ctx.fillText(si.name, px + 6, pz - 6);
+      }
+    }
+    // legend
+    const items = [];
+    if (this.tongueN) items.push(['tongue', '#ef7b86', []]);
+    if (this.palateLine || this.palateN) items.push(['palate', '#aab4c0', []]);
+    if (this.jawN) items.push(['jaw', '#d8cfbd', []]);
+    if (this.target) items.push(['target', '#4aa3ff', [5, 4]]);
+    ctx.font = '11px system-ui, sans-serif';
+    items.forEach(([name, color, dash], k) => {
+      const y = 14 + 15 * k;
+      ctx.strokeStyle = color; ctx.lineWidth = 2; ctx.setLineDash(dash);
+      ctx.beginPath(); ctx.moveTo(W - 78, y); ctx.lineTo(W - 58, y); ctx.stroke(); ctx.setLineDash([]);
+      ctx.fillStyle = '#9aa4b1'; ctx.fillText(name, W - 52, y + 4);
+    });
+    this.dirty = false;
+  }
+}
