@@ -1,0 +1,41 @@
+#pragma once
+// The tessellated curve Blender's spline IK works on: the NURBS sampled at evenly spaced
+// parameters (resolution × (n − 1) points for n control points, as Blender's makeCurve), with
+// cumulative chord lengths so that a point can be found by its arc-length fraction (binary
+// search, then linear interpolation within the segment). Storage is sized once by reserve();
+// rebuild() then never allocates.
+#include "server/core/rig/nurbs_curve.hpp"
+
+#include <Eigen/Core>
+
+namespace emalive::core::rig {
+
+class ArcLengthPolyline {
+ public:
+  // Sizes the buffers for a curve with point_count control points.
+  void reserve(int point_count, int resolution);
+  // Samples `curve` (same point count as reserved). Allocation-free.
+  void rebuild(const NurbsCurve& curve);
+
+  int sampleCount() const { return static_cast<int>(points_.cols()); }
+  const Eigen::Matrix3Xd& points() const { return points_; }
+  double length() const { return cumulative_[cumulative_.size() - 1]; }
+  // Cumulative length at sample i.
+  double lengthAt(int i) const { return cumulative_[i]; }
+
+  // Point at arc-length fraction s in [0, 1] (clamped).
+  Eigen::Vector3d pointAtFraction(double s) const;
+  // First point past `from_segment` where the polyline leaves the sphere (centre, radius), walking
+  // from the start of segment from_segment towards the end. Returns the segment index of the hit;
+  // if the polyline ends inside the sphere, extends its last segment as a straight line (the
+  // chain overruns the curve) and returns sampleCount() − 2.
+  int leaveSphere(const Eigen::Vector3d& centre, double radius, int from_segment,
+                  Eigen::Vector3d& hit) const;
+
+ private:
+  int resolution_ = 12;
+  Eigen::Matrix3Xd points_;
+  Eigen::VectorXd cumulative_;
+};
+
+}  // namespace emalive::core::rig
