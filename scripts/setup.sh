@@ -10,6 +10,7 @@ packages=(
   libasio-dev libwebsocketpp-dev libusb-1.0-0-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   socat umockdev libumockdev-dev
+  python3-websockets
   chromium
 )
 

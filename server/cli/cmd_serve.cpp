@@ -1,10 +1,101 @@
-// Placeholder until the issue that implements `emalive serve` lands: the name is reserved.
+// `emalive serve`: the live daemon (server/daemon), HTTP + WebSocket on one port (server/hub).
+// Without arguments: a simulated AG500 speech session (synth: source driven by the core
+// simulator), viewer on http://127.0.0.1:8080/.
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <unistd.h>
+
+#include <cerrno>
+
+#include "server/cli/cli_support.hpp"
 #include "server/cli/commands.hpp"
+#include "server/daemon/daemon.hpp"
 
 namespace emalive::cli {
+namespace {
+
+// SIGINT/SIGTERM write their number into this pipe (async-signal-safe); the main thread reads it.
+int g_signal_pipe[2] = {-1, -1};
+
+extern "C" void onStopSignal(int sig) {
+  const int saved = errno;
+  const char c = static_cast<char>(sig);
+  [[maybe_unused]] ssize_t n = ::write(g_signal_pipe[1], &c, 1);
+  errno = saved;
+}
+
+struct ServeArgs {
+  std::string config, source, bind, record;
+  int port = -1;
+  std::string web_root;
+};
+
+server::DaemonConfig buildConfig(const ServeArgs& a) {
+  server::DaemonConfig c = a.config.empty() ? server::DaemonConfig{} : server::loadDaemonConfig(a.config);
+  if (!a.source.empty()) c.source = a.source;
+  if (!a.bind.empty()) c.bind = a.bind;
+  if (a.port >= 0) c.port = static_cast<std::uint16_t>(a.port);
+  if (!a.web_root.empty()) c.web_root = a.web_root;
+  if (!a.record.empty()) {
+    c.recording_dir = a.record;
+    c.recording_start = true;
+  }
+  server::validateDaemonConfig(c, a.config.empty() ? "command line" : a.config + " + command line");
+  if (!server::isLoopbackAddress(c.bind) && c.viewer_token.empty())
+    throw UsageError("binding " + c.bind + " (not loopback) needs an access token: set security.viewer_token "
+                     "(and security.control_token for commands) in the --config file, or bind 127.0.0.1");
+  return c;
+}
+
+void runServe(const ServeArgs& args) {
+  const server::DaemonConfig config = buildConfig(args);
+  // Whichever thread the kernel picks runs the handler; it only writes to the pipe.
+  if (::pipe(g_signal_pipe) != 0) throw DataError("cannot create the signal pipe");
+  struct sigaction action {};
+  action.sa_handler = onStopSignal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = SA_RESTART;
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+
+  server::Daemon daemon(config);
+  daemon.start();
+  std::string host = config.bind;
+  if (host.find(':') != std::string::npos) host = "[" + host + "]";
+  std::printf("emalive serve: source %s, %s coordinates\nemalive serve: listening on http://%s:%u/\n",
+              config.source.c_str(), config.coordinates.c_str(), host.c_str(), unsigned(daemon.port()));
+  if (daemon.config().recording_start) std::printf("emalive serve: recording into %s\n", config.recording_dir.c_str());
+  std::fflush(stdout);
+
+  char c = 0;
+  while (::read(g_signal_pipe[0], &c, 1) < 0 && errno == EINTR) {
+  }
+  const int sig = c;
+  std::printf("emalive serve: %s received, shutting down\n", sig == SIGINT ? "SIGINT" : "SIGTERM");
+  std::fflush(stdout);
+  daemon.stop();
+  std::printf("emalive serve: stopped after %llu frames\n", static_cast<unsigned long long>(daemon.framesProcessed()));
+  std::fflush(stdout);
+}
+
+}  // namespace
 
 void addServeCommand(CLI::App& app) {
-  addReservedCommand(app, "serve", "run the live daemon: pipeline, WebSocket and HTTP streaming, viewer");
+  auto args = std::make_shared<ServeArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "serve",
+      "run the live daemon: source -> solver -> head frame -> WebSocket/HTTP streaming (docs/protocol.md). "
+      "Without arguments: a simulated session, viewer on http://127.0.0.1:8080/");
+  sub->add_option("--config", args->config, "JSON configuration (config/default.json documents every key)");
+  sub->add_option("--source", args->source, "source URI: replay:FILE.amp, serial:/dev/ttyUSB0, usb:VID:PID, synth:");
+  sub->add_option("--port", args->port, "TCP port (0: any free port)")->check(CLI::Range(0, 65535));
+  sub->add_option("--bind", args->bind, "listen address (default 127.0.0.1; others need a viewer token)");
+  sub->add_option("--record", args->record, "record the source into this folder from the start");
+  sub->add_option("--web-root", args->web_root, "folder of the built web client (default web-client/dist)");
+  sub->callback([args] { runServe(*args); });
 }
 
 }  // namespace emalive::cli

@@ -1,0 +1,65 @@
+#pragma once
+// Parser of the client → server control messages (docs/protocol.md): subscribe, ping, command.
+// Pure function of the text; every malformed input yields an error code and a message that
+// names the offending field, never an exception.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <variant>
+
+#include "protocol/messages/mesh_encoder.hpp"
+
+namespace emalive::protocol {
+
+// The `code` of an `error` message.
+enum class ErrorCode { BadJson, BadMessage, UnknownType, Unauthorized, RateLimited, Unavailable };
+// "bad_json", "bad_message", "unknown_type", "unauthorized", "rate_limited", "unavailable".
+const char* toString(ErrorCode code);
+
+enum class StreamFormat { Binary, Json };
+
+struct SubscribeRequest {
+  bool coils = false, bvh = false, mesh = false, status = false;
+  StreamFormat format = StreamFormat::Binary;
+  std::optional<double> rate_hz;  // > 0 and ≤ 10000 when present
+  MeshEncoding mesh_encoding = MeshEncoding::Float32;
+};
+
+struct PingRequest {
+  double t_client = 0.0;  // echoed in the pong
+};
+
+enum class CommandName { Pause, Resume, Seek, Speed, RecordStart, RecordStop, CaptureBindPose };
+// The wire name ("pause", "record_start", …).
+const char* toString(CommandName name);
+
+struct CommandRequest {
+  std::string id;      // ≤ 64 characters, echoed in the ack
+  CommandName name = CommandName::Pause;
+  std::string token;   // empty when absent
+  // Arguments, validated per name: seek position_s ≥ 0; speed factor in [0, 100];
+  // record_start dir (may be empty: the configured folder); capture_bind_pose samples in
+  // [1, 10000] (default 100).
+  double position_s = 0.0;
+  double factor = 1.0;
+  std::string dir;
+  int samples = 100;
+};
+
+using ClientMessage = std::variant<SubscribeRequest, PingRequest, CommandRequest>;
+
+struct ParseError {
+  ErrorCode code = ErrorCode::BadJson;
+  std::string message;  // e.g. "subscribe: 'streams' must be an array of strings"
+  std::string id;       // the command id when one could be read (for the failed ack)
+};
+
+struct ParseResult {
+  std::optional<ClientMessage> message;  // set on success
+  ParseError error;                      // meaningful when message is empty
+};
+
+ParseResult parseClientMessage(std::string_view text);
+
+}  // namespace emalive::protocol

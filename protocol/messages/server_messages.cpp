@@ -1,0 +1,98 @@
+#include "protocol/messages/server_messages.hpp"
+
+namespace emalive::protocol {
+
+using nlohmann::json;
+
+json makeHello(const SessionInfo& s) {
+  json sensors = json::array();
+  for (const auto& x : s.sensors)
+    sensors.push_back({{"name", x.name}, {"role", x.role}, {"channel", x.channel}});
+  json streams = json::array({"coils", "bvh"});
+  if (s.rig) streams.push_back("mesh");
+  streams.push_back("status");
+  json hello = {{"type", "hello"},
+                {"server", s.server},
+                {"protocol", kProtocolVersion},
+                {"source", {{"uri", s.source_uri}, {"kind", s.source_kind}, {"state", s.source_state}}},
+                {"rate", s.rate_hz},
+                {"sensors", sensors},
+                {"reference_sensors", s.reference_sensors},
+                {"streams", streams},
+                {"control", {{"token_required", s.control_token_required}}}};
+  if (s.rig)
+    hello["rig"] = {{"name", s.rig->name},
+                    {"mesh", "/api/mesh"},
+                    {"tongue_vertices", s.rig->tongue_vertices},
+                    {"jaw_vertices", s.rig->jaw_vertices}};
+  else
+    hello["rig"] = nullptr;
+  if (s.replay)
+    hello["replay"] = {{"duration_s", s.replay->duration_s}, {"seekable", s.replay->seekable}};
+  else
+    hello["replay"] = nullptr;
+  return hello;
+}
+
+json makeStatus(const StatusInfo& s) {
+  json status = {
+      {"type", "status"},
+      {"t_sent", s.t_sent_s},
+      {"source",
+       {{"state", s.source.state},
+        {"reason", s.source.reason},
+        {"kind", s.source.kind},
+        {"counters",
+         {{"frames", s.source.frames},
+          {"gaps", s.source.gaps},
+          {"crc_errors", s.source.crc_errors},
+          {"resyncs", s.source.resyncs},
+          {"reconnects", s.source.reconnects}}}}},
+      {"pipeline",
+       {{"frames", s.pipeline.frames},
+        {"queue_drops", s.pipeline.queue_drops},
+        {"solver_failures", s.pipeline.solver_failures}}},
+      {"latency_ms",
+       {{"processing_p50", s.latency.processing_p50_ms},
+        {"processing_p99", s.latency.processing_p99_ms},
+        {"send_p50", s.latency.send_p50_ms},
+        {"send_p99", s.latency.send_p99_ms}}},
+      {"recording",
+       {{"active", s.recording.active},
+        {"dir", s.recording.dir},
+        {"sweep", s.recording.sweep},
+        {"frames", s.recording.frames}}}};
+  if (s.replay)
+    status["replay"] = {{"paused", s.replay->paused},
+                        {"speed", s.replay->speed},
+                        {"position_s", s.replay->position_s},
+                        {"duration_s", s.replay->duration_s}};
+  else
+    status["replay"] = nullptr;
+  return status;
+}
+
+json withClient(json status, const ClientStatusInfo& c) {
+  status["client"] = {{"sent", c.sent}, {"skipped", c.skipped}, {"rate", c.rate_hz}};
+  return status;
+}
+
+std::string makeAck(const std::string& id, const json& result) {
+  return json{{"type", "ack"}, {"id", id}, {"ok", true}, {"result", result}}.dump();
+}
+
+std::string makeNack(const std::string& id, const std::string& error) {
+  return json{{"type", "ack"}, {"id", id}, {"ok", false}, {"error", error}}
+      .dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+std::string makeError(ErrorCode code, const std::string& message) {
+  return json{{"type", "error"}, {"code", toString(code)}, {"message", message}}
+      .dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+std::string makePong(double t_client, double t_server) {
+  return json{{"type", "pong"}, {"t_client", t_client}, {"t_server", t_server}}.dump();
+}
+
+}  // namespace emalive::protocol

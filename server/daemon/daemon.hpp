@@ -1,0 +1,97 @@
+#pragma once
+// The live pipeline of `emalive serve`:
+//   source thread (drivers::FrameSource) → FrameQueue (bounded, drop-oldest, counted)
+//     → processing thread (FrameProcessor: solve, head correction) → Hub fan-out.
+// The source thread only copies the frame into the queue and, while recording, into the
+// Recorder's own queue, so neither processing nor clients can block acquisition, and clients
+// coming and going never touch the recording. The Daemon is also the hub's HubHandler
+// (session, status, metrics, commands).
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "drivers/frame_source.hpp"
+#include "protocol/formats/bvh.hpp"
+#include "server/core/sim/sensor_layout.hpp"
+#include "server/daemon/daemon_config.hpp"
+#include "server/daemon/frame_processor.hpp"
+#include "server/hub/hub.hpp"
+#include "server/pipeline/frame_queue.hpp"
+#include "server/pipeline/recorder.hpp"
+
+namespace emalive::server {
+
+class Daemon : public HubHandler, private drivers::FrameSink {
+ public:
+  // Opens the source (not started) and builds the processor. Throws on a bad source URI
+  // (drivers::SourceUriError), an unreadable file (protocol::FormatError) or a layout error.
+  // processor null: the SolverProcessor for the config.
+  explicit Daemon(DaemonConfig config, std::unique_ptr<FrameProcessor> processor = nullptr);
+  ~Daemon() override;  // stop()
+
+  // Starts listening (throws std::runtime_error naming the address), then processing, the
+  // recording if configured, and the source.
+  void start();
+  // Clean shutdown: stop the source, drain processing, close clients with 1001, stop and sync
+  // the recording. Idempotent.
+  void stop();
+
+  std::uint16_t port() const { return hub_->port(); }
+  const DaemonConfig& config() const { return config_; }
+  Hub& hub() { return *hub_; }
+  // Frames that went through processing and were published.
+  std::uint64_t framesProcessed() const { return processed_.load(); }
+
+  // HubHandler (network thread)
+  nlohmann::json session() override;
+  std::string meshTopology() override;
+  nlohmann::json status() override;
+  std::string metrics() override;
+  std::optional<std::string> unhealthyReason() override;
+  std::string bvhHeader(double frame_rate_hz) override;
+  CommandOutcome command(const protocol::CommandRequest& command) override;
+
+ private:
+  // FrameSink (source thread)
+  void onFrame(const protocol::AmpFrame& frame) override;
+  void onStatus(const drivers::SourceStatus& status) override;
+
+  void processLoop();
+  void publish(const protocol::AmpFrame& frame, ProcessedFrame& processed);
+  CommandOutcome startRecording(const std::string& sub_dir);
+  CommandOutcome stopRecording();
+  std::string sourceKind() const;
+  double rateHz() const;
+
+  DaemonConfig config_;
+  core::SensorLayout layout_;
+  std::vector<std::string> names_;
+  std::unique_ptr<drivers::FrameSource> source_;
+  std::unique_ptr<FrameProcessor> processor_;
+  std::unique_ptr<Hub> hub_;
+  FrameQueue queue_;
+  protocol::BvhLayout bvh_layout_;
+  double wall_minus_steady_s_ = 0;  // wall clock = steady clock + this
+
+  std::thread processing_;
+  std::atomic<bool> stop_processing_{false};
+  std::atomic<bool> running_{false};
+  std::mutex lifecycle_mutex_;
+  bool started_ = false, stopped_ = false;
+
+  std::mutex recorder_mutex_;  // guards recorder_ (held only to copy the pointer or push)
+  std::shared_ptr<Recorder> recorder_;
+  std::mutex record_command_mutex_;  // serialises start/stop of recordings
+
+  std::atomic<std::uint64_t> processed_{0}, solver_failures_{0};
+  std::atomic<double> last_t_device_s_{0.0};
+  std::atomic<bool> paused_{false};
+  std::atomic<double> speed_{1.0};
+  std::optional<double> replay_duration_s_;
+  LatencyStats queue_latency_, processing_latency_;
+};
+
+}  // namespace emalive::server

@@ -1,0 +1,82 @@
+#include "server/daemon/rig_stage.hpp"
+
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "server/core/rig/assets/demo_assets.hpp"
+
+namespace emalive::server {
+namespace {
+
+nlohmann::json meshJson(const core::rig::TriMesh& m) {
+  std::vector<float> v(m.positions_mm.data(), m.positions_mm.data() + m.positions_mm.size());
+  std::vector<int> t(m.triangles.data(), m.triangles.data() + m.triangles.size());
+  return {{"vertices", v}, {"triangles", t}};
+}
+
+bool hasPose(const protocol::CoilPose& c) {
+  return c.status == protocol::CoilStatus::Ok || c.status == protocol::CoilStatus::Recovered;
+}
+
+}  // namespace
+
+RigStage::RigStage(const std::vector<std::string>& channel_names)
+    : rig_([] {
+        auto a = core::rig::assets::makeDemoAssets();
+        return core::rig::Rig(a.rig, a.tongue);
+      }()) {
+  for (const std::string& name : rig_.sensorNames()) {
+    int channel = -1;
+    for (std::size_t c = 0; c < channel_names.size(); ++c)
+      if (channel_names[c] == name) channel = static_cast<int>(c);
+    if (channel < 0) throw std::runtime_error("the rig needs a sensor named '" + name + "', the layout has none");
+    slot_channel_.push_back(channel);
+  }
+  frame_ = rig_.makeFrame();
+  coils_mm_.resize(3, static_cast<Eigen::Index>(slot_channel_.size()));
+  bind_sum_ = Eigen::Matrix3Xd::Zero(3, coils_mm_.cols());
+  const auto assets = core::rig::assets::makeDemoAssets();
+  jaw_vertices_ = static_cast<std::size_t>(assets.mandible.vertexCount());
+  topology_ = nlohmann::json{{"tongue", meshJson(assets.tongue)},
+                             {"jaw", meshJson(assets.mandible)},
+                             {"palate", meshJson(assets.maxilla)},
+                             {"palate_contour", nlohmann::json::array()}}
+                  .dump();
+}
+
+protocol::RigInfo RigStage::info() const {
+  return {"mngu0-demo", static_cast<std::size_t>(rig_.tongueRest().vertexCount()), jaw_vertices_};
+}
+
+protocol::MeshFrame RigStage::evaluate(const std::vector<protocol::CoilPose>& coils) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  bool all = true;
+  for (std::size_t s = 0; s < slot_channel_.size(); ++s) {
+    const protocol::CoilPose& c = coils[static_cast<std::size_t>(slot_channel_[s])];
+    const bool ok = hasPose(c);
+    all = all && ok;
+    for (int k = 0; k < 3; ++k) coils_mm_(k, static_cast<Eigen::Index>(s)) = ok ? double(c.pos_mm[k]) : nan;
+  }
+  if (const int n = bind_request_.exchange(0); n > 0) {
+    bind_remaining_ = n;
+    bind_count_ = 0;
+    bind_sum_.setZero();
+  }
+  if (bind_remaining_ > 0 && all) {
+    bind_sum_ += coils_mm_;
+    ++bind_count_;
+    if (--bind_remaining_ == 0) rig_.bind(bind_sum_ / double(bind_count_));
+  }
+  if (!rig_.isBound() && all) rig_.bind(coils_mm_);
+  rig_.evaluate(coils_mm_, frame_);
+  protocol::MeshFrame m;
+  const auto& p = frame_.tongue_pos_mm;
+  m.tongue_xyz.assign(p.data(), p.data() + p.size());
+  const Eigen::Matrix4d T = frame_.T_head_mandible.matrix();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) m.jaw_T[static_cast<std::size_t>(4 * r + c)] = static_cast<float>(T(r, c));
+  return m;
+}
+
+}  // namespace emalive::server

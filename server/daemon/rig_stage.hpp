@@ -1,0 +1,45 @@
+#pragma once
+// The rig step of processing: the built-in demo rig (core/rig/assets: tongue, maxilla,
+// mandible of the mngu0 layout) posed from the head-frame coil positions each frame, giving the
+// `mesh` stream. The rig keeps the bind pose of its description; capture_bind_pose re-binds it
+// to the mean of the next N frames' coil positions. Processing thread only, except
+// requestBindPose() (any thread).
+#include <atomic>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "protocol/messages/frame_messages.hpp"
+#include "protocol/messages/mesh_encoder.hpp"
+#include "protocol/messages/server_messages.hpp"
+#include "server/core/rig/rig.hpp"
+
+namespace emalive::server {
+
+class RigStage {
+ public:
+  // channel_names: the layout's sensor names in channel order. Throws std::runtime_error when
+  // a coil the rig needs is not in the layout.
+  explicit RigStage(const std::vector<std::string>& channel_names);
+
+  // Poses the rig; returns the mesh frame. Coils without a pose hold their last position.
+  protocol::MeshFrame evaluate(const std::vector<protocol::CoilPose>& coils);
+  void requestBindPose(int samples) { bind_request_.store(samples); }
+
+  // GET /api/mesh body (rest pose, head frame, mm). Immutable after construction.
+  const std::string& topologyJson() const { return topology_; }
+  protocol::RigInfo info() const;
+
+ private:
+  core::rig::Rig rig_;
+  core::rig::RigFrame frame_;
+  std::vector<int> slot_channel_;  // rig slot -> channel
+  Eigen::Matrix3Xd coils_mm_;
+  std::string topology_;
+  std::size_t jaw_vertices_ = 0;
+  std::atomic<int> bind_request_{0};
+  int bind_remaining_ = 0, bind_count_ = 0;
+  Eigen::Matrix3Xd bind_sum_;
+};
+
+}  // namespace emalive::server

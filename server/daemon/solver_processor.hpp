@@ -1,0 +1,52 @@
+#pragma once
+// The daemon's processing chain: the per-channel pose solver (core::FrameSolver), then, with
+// coordinates "head", head correction (core::HeadTracker with the layout's reference rule) so
+// that poses are in the head frame. When a sample's head fit fails the last good head pose is
+// used; before any good fit the poses are reported as failed rather than in the wrong frame.
+// With a rig (head frame only) each frame also poses the demo rig for the mesh stream.
+#include <memory>
+#include <optional>
+
+#include <Eigen/Geometry>
+
+#include "server/core/sim/sensor_layout.hpp"
+#include "server/core/solve/frame_solver.hpp"
+#include "server/core/solve/head_tracker.hpp"
+#include "server/daemon/frame_processor.hpp"
+#include "server/daemon/rig_stage.hpp"
+
+namespace emalive::server {
+
+struct SolverProcessorOptions {
+  core::SolverOptions solver;
+  core::T6Polarity polarity = core::T6Polarity::New;
+  bool head_frame = true;
+  bool rig = true;  // the demo rig (needs head_frame and the layout's T1, T2, T3, jaw)
+};
+
+class SolverProcessor : public FrameProcessor {
+ public:
+  // Throws std::runtime_error when head correction is asked for and the layout has no usable
+  // reference coils.
+  SolverProcessor(const core::SensorLayout& layout, const SolverProcessorOptions& options);
+
+  void process(const protocol::AmpFrame& frame, ProcessedFrame& out) override;
+  int channels() const override { return solver_.channels(); }
+  const std::string& meshTopology() const override;
+  std::optional<protocol::RigInfo> rigInfo() const override;
+  bool requestBindPose(int samples) override;
+
+ private:
+  core::FrameSolver solver_;
+  std::optional<core::HeadTracker> head_;
+  std::optional<core::HeadFit> last_fit_;
+  std::vector<core::SolveSummary> summaries_;
+  std::vector<core::CoilPose> poses_;
+  std::vector<float> amp_;
+  std::unique_ptr<RigStage> rig_;
+};
+
+// A PosRecord from a pose (phi/theta from the axis, degrees).
+protocol::PosRecord toPosRecord(const protocol::CoilPose& pose);
+
+}  // namespace emalive::server

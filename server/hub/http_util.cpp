@@ -1,0 +1,113 @@
+#include "server/hub/http_util.hpp"
+
+#include <cstring>
+
+namespace emalive::server {
+namespace {
+
+int hexValue(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+}  // namespace
+
+std::optional<std::string> percentDecode(std::string_view s) {
+  std::string out;
+  out.reserve(s.size());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    char c = s[i];
+    if (c == '%') {
+      if (i + 2 >= s.size()) return std::nullopt;  // needs two hex digits after '%'
+      const int hi = hexValue(s[i + 1]), lo = hexValue(s[i + 2]);
+      if (hi < 0 || lo < 0) return std::nullopt;
+      c = static_cast<char>(hi * 16 + lo);
+      i += 2;
+    } else if (c == '+') {
+      c = ' ';
+    }
+    if (c == '\0') return std::nullopt;
+    out += c;
+  }
+  return out;
+}
+
+std::string_view targetPath(std::string_view target) {
+  const auto q = target.find_first_of("?#");
+  return q == std::string_view::npos ? target : target.substr(0, q);
+}
+
+std::optional<std::string> queryParam(std::string_view target, std::string_view name) {
+  const auto q = target.find('?');
+  if (q == std::string_view::npos) return std::nullopt;
+  std::string_view query = target.substr(q + 1);
+  if (const auto h = query.find('#'); h != std::string_view::npos) query = query.substr(0, h);
+  while (!query.empty()) {
+    const auto amp = query.find('&');
+    std::string_view pair = query.substr(0, amp);
+    const auto eq = pair.find('=');
+    if (pair.substr(0, eq) == name)
+      return eq == std::string_view::npos ? std::optional<std::string>("")
+                                          : percentDecode(pair.substr(eq + 1));
+    if (amp == std::string_view::npos) break;
+    query = query.substr(amp + 1);
+  }
+  return std::nullopt;
+}
+
+std::optional<std::filesystem::path> resolveStaticFile(const std::filesystem::path& root,
+                                                       std::string_view target) {
+  namespace fs = std::filesystem;
+  auto decoded = percentDecode(targetPath(target));
+  if (!decoded || decoded->empty() || (*decoded)[0] != '/') return std::nullopt;
+  if (decoded->find('\\') != std::string::npos) return std::nullopt;
+  fs::path rel;
+  std::string_view rest = *decoded;
+  while (!rest.empty()) {
+    const auto slash = rest.find('/');
+    std::string_view seg = rest.substr(0, slash);
+    rest = slash == std::string_view::npos ? std::string_view{} : rest.substr(slash + 1);
+    if (seg.empty()) continue;
+    if (seg[0] == '.') return std::nullopt;  // "..", "." and hidden files
+    rel /= std::string(seg);
+  }
+  std::error_code ec;
+  const fs::path canon_root = fs::canonical(root, ec);
+  if (ec) return std::nullopt;
+  fs::path file = canon_root / rel;
+  if (fs::is_directory(file, ec)) file /= "index.html";
+  const fs::path canon = fs::canonical(file, ec);
+  if (ec || !fs::is_regular_file(canon, ec)) return std::nullopt;
+  // Inside the root also after following symbolic links.
+  const std::string r = canon_root.string() + "/", c = canon.string();
+  if (c.compare(0, r.size(), r) != 0) return std::nullopt;
+  return canon;
+}
+
+const char* contentTypeFor(const std::filesystem::path& file) {
+  const std::string ext = file.extension().string();
+  if (ext == ".html") return "text/html; charset=utf-8";
+  if (ext == ".js" || ext == ".mjs") return "text/javascript; charset=utf-8";
+  if (ext == ".css") return "text/css; charset=utf-8";
+  if (ext == ".json" || ext == ".map") return "application/json";
+  if (ext == ".svg") return "image/svg+xml";
+  if (ext == ".png") return "image/png";
+  if (ext == ".ico") return "image/x-icon";
+  if (ext == ".wasm") return "application/wasm";
+  if (ext == ".txt") return "text/plain; charset=utf-8";
+  if (ext == ".glb") return "model/gltf-binary";
+  if (ext == ".bin") return "application/octet-stream";
+  return "application/octet-stream";
+}
+
+bool constantTimeEquals(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  volatile unsigned char diff = 0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    diff = diff | static_cast<unsigned char>(a[i] ^ b[i]);
+  return diff == 0;
+}
+
+}  // namespace emalive::server

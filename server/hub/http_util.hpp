@@ -1,0 +1,31 @@
+#pragma once
+// HTTP helpers of the hub that need no WebSocket++: static-file path resolution (no listing, no
+// escape from the root), content types, query parameters, constant-time token comparison.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace emalive::server {
+
+// Percent-decodes s; nullopt on a malformed escape or a decoded NUL byte.
+std::optional<std::string> percentDecode(std::string_view s);
+
+// The path part of a request target ("/a/b?x=1" → "/a/b").
+std::string_view targetPath(std::string_view target);
+// The decoded value of query parameter `name` in a request target, if present.
+std::optional<std::string> queryParam(std::string_view target, std::string_view name);
+
+// Maps a request target to a regular file inside root: "/" → root/index.html; a folder →
+// its index.html. nullopt when the path is malformed, has a ".." or hidden segment, leaves the
+// root (also through symbolic links) or names no regular file.
+std::optional<std::filesystem::path> resolveStaticFile(const std::filesystem::path& root,
+                                                       std::string_view target);
+
+// Content-Type by file extension (application/octet-stream when unknown).
+const char* contentTypeFor(const std::filesystem::path& file);
+
+// Compares secrets in time independent of where they differ (length leaks, content does not).
+bool constantTimeEquals(std::string_view a, std::string_view b);
+
+}  // namespace emalive::server

@@ -1,0 +1,31 @@
+# Tests of protocol/messages, server/hub and server/daemon (real sockets, a WebSocket++ client).
+emalive_add_test(server_messages_test SOURCES messages_test.cpp LIBS emalive_protocol)
+emalive_add_test(server_daemon_config_test SOURCES daemon_config_test.cpp LIBS emalive_daemon)
+find_package(websocketpp REQUIRED)
+emalive_add_test(server_hub_test SOURCES hub_test.cpp LIBS emalive_hub websocketpp::websocketpp emalive_asio)
+
+# The Python example against a live `emalive serve` (Debian's python3-websockets).
+if(EXISTS /usr/bin/python3)
+  add_test(NAME server.python_example_against_serve
+           COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/serve_python_example.sh
+                   $<TARGET_FILE:emalive> ${PROJECT_SOURCE_DIR}/examples/coils_client.py)
+  set_tests_properties(server.python_example_against_serve PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+endif()
+
+# The fake device over a PTY (with stalls) -> serve -> the Python client; recording complete.
+if(EXISTS /usr/bin/python3)
+  add_test(NAME server.fake_device_pty_to_serve
+           COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/serve_fake_device.sh
+                   $<TARGET_FILE:emalive> ${PROJECT_SOURCE_DIR}/examples/coils_client.py
+                   "synth:seed=3&noise=0.0004")
+  set_tests_properties(server.fake_device_pty_to_serve PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+endif()
+
+# Same file through `emalive serve` (autokal) and `emalive solve`: equal coil poses.
+if(EXISTS /usr/bin/python3)
+  add_test(NAME server.serve_poses_equal_solve
+           COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/serve_equals_solve.sh
+                   $<TARGET_FILE:emalive> ${PROJECT_SOURCE_DIR}/examples/coils_client.py
+                   ${EMALIVE_SHARED_DATA_DIR}/ag500-tapadm-demo/0001.amp)
+  set_tests_properties(server.serve_poses_equal_solve PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+endif()
