@@ -1,1 +1,10 @@
 # Tests of cli/ (emalive_add_test calls).
+# `emalive convert` / `emalive info`: run the built binary on real and generated files.
+emalive_add_test(cli_convert_info_test SOURCES convert_info_cli_test.cpp LIBS emalive_protocol nlohmann_json::nlohmann_json)
+add_dependencies(cli_convert_info_test emalive)
+# `emalive simulate` / `biteplate` / `palate`: the built binary end to end on simulated sessions.
+emalive_add_test(cli_simulate_test SOURCES simulate_test.cpp LIBS emalive_protocol emalive_core nlohmann_json::nlohmann_json)
+add_dependencies(cli_simulate_test emalive)
+# `emalive solve`: the built binary on generated .amp files and the real demo trial.
+emalive_add_test(cli_solve_test SOURCES solve_cli_test.cpp LIBS emalive_core)
+add_dependencies(cli_solve_test emalive)

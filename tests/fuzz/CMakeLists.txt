@@ -27,3 +27,6 @@ endfunction()
 
 include(formats.cmake OPTIONAL)
 include(link.cmake OPTIONAL)
+include(rig.cmake OPTIONAL)
+include(server.cmake OPTIONAL)
+include(sim.cmake OPTIONAL)

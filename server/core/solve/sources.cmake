@@ -9,4 +9,3 @@ target_sources(emalive_core PRIVATE
 # The global search's scoring loop takes square roots of non-negative numbers only; without errno
 # handling GCC and Clang vectorise it.
 set_source_files_properties(solve/global_search.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
-include(${CMAKE_CURRENT_LIST_DIR}/head_sources.cmake OPTIONAL)
