@@ -3,5 +3,4 @@
 add_library(emalive_drivers STATIC)
 target_include_directories(emalive_drivers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(emalive_drivers PUBLIC emalive_protocol emalive_asio PkgConfig::LIBUSB Threads::Threads)
-target_sources(emalive_drivers PRIVATE library_anchor.cpp)
 include(sources.cmake)

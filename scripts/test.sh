@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Sets up the machine, builds and runs every test of emalive:
-#   1. the release build (gcc): unit, integration and fuzz-corpus regression tests;
+#   1. the release build (gcc): unit, integration and fuzz-corpus regression tests, then the
+#      browser viewer's unit tests and its end-to-end tests in headless Chromium against serve;
 #   2. the sanitizer build (clang, ASan + UBSan): the same tests again, plus each libFuzzer
 #      target for a short run (EMALIVE_FUZZ_SECONDS, default 10 s each).
 # Options: --release-only, --sanitize-only. Build trees: build/release, build/sanitize.
@@ -23,6 +24,9 @@ if [ $release = 1 ]; then
   cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
   cmake --build build/release -j "$jobs"
   ctest --test-dir build/release --output-on-failure -j "$jobs"
+  # In CI a missing precondition of the browser tests (chromium, the serve binary) is a failure.
+  if [ "${CI:-}" = true ]; then export EMALIVE_E2E_STRICT=1; fi
+  bash web-client/scripts/test.sh
 fi
 
 if [ $sanitize = 1 ]; then

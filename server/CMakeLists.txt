@@ -1,1 +1,4 @@
+add_subdirectory(pipeline)
+add_subdirectory(hub)
+add_subdirectory(daemon)
 add_subdirectory(cli)

@@ -1,1 +1,5 @@
-target_sources(emalive_protocol PRIVATE)
+target_sources(emalive_protocol PRIVATE
+  link/crc32.cpp
+  link/link_encoder.cpp
+  link/link_decoder.cpp
+)

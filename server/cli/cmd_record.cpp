@@ -1,10 +1,163 @@
-// Placeholder until the issue that implements `emalive record` lands: the name is reserved.
+// `emalive record`: records a frame source to AG500 .amp sweeps plus JSON sidecars in a folder,
+// through server::Recorder (own writer thread, bounded queue, fsync every second and on stop).
+// Runs until --seconds, --frames, the end of a finite source, or SIGINT/SIGTERM.
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <optional>
+#include <csignal>
+#include <iostream>
+#include <thread>
+
+#include "drivers/clock.hpp"
+#include "drivers/frame_source.hpp"
+#include "drivers/source_uri.hpp"
+#include "server/cli/cli_support.hpp"
 #include "server/cli/commands.hpp"
+#include "drivers/synth/synth_source.hpp"
+#include "server/core/sim/session_simulator.hpp"
+#include "server/pipeline/recorder.hpp"
 
 namespace emalive::cli {
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void onStopSignal(int) { g_stop = 1; }
+
+struct RecordArgs {
+  std::string source;
+  std::string out;
+  double seconds = 0;
+  std::uint64_t frames = 0;
+  std::size_t queue = 2000;
+  int sync_ms = 1000;
+};
+
+// Passes the first `limit` frames (all if 0) on to the recorder; status always.
+struct LimitSink : drivers::FrameSink {
+  LimitSink(drivers::FrameSink& next, std::uint64_t limit) : next_(next), limit_(limit) {}
+  void onFrame(const protocol::AmpFrame& f) override {
+    if (limit_ != 0 && passed_.load() >= limit_) return;
+    next_.onFrame(f);
+    passed_.fetch_add(1);
+  }
+  void onStatus(const drivers::SourceStatus& s) override {
+    next_.onStatus(s);
+    std::cerr << "emalive record: source " << drivers::toString(s.state)
+              << (s.reason.empty() ? "" : ": " + s.reason) << "\n";
+  }
+  bool full() const { return limit_ != 0 && passed_.load() >= limit_; }
+  drivers::FrameSink& next_;
+  std::uint64_t limit_;
+  std::atomic<std::uint64_t> passed_{0};
+};
+
+void runRecord(const RecordArgs& a) {
+  if (a.seconds < 0) throw UsageError("--seconds must be >= 0");
+  if (a.queue == 0) throw UsageError("--queue must be > 0");
+  if (a.sync_ms <= 0) throw UsageError("--sync-ms must be > 0");
+  std::unique_ptr<drivers::FrameSource> source;
+  try {
+    source = drivers::openSource(a.source);
+  } catch (const drivers::SourceUriError& e) {
+    throw UsageError(e.what());
+  }
+  server::RecorderOptions ro;
+  ro.dir = a.out;
+  ro.source = a.source;
+  ro.rate_hz = source->rateHz() > 0 ? source->rateHz() : protocol::kAg500RateHz;
+  ro.queue_frames = a.queue;
+  ro.sync_interval = std::chrono::milliseconds(a.sync_ms);
+  server::Recorder recorder(ro);
+  drivers::FrameSource* src = source.get();
+  recorder.setCountersProvider([src] { return src->counters(); });
+  try {
+    recorder.start();
+  } catch (const std::runtime_error& e) {
+    throw DataError(e.what());
+  }
+  std::cerr << "emalive record: recording " << a.source << " to " << recorder.ampPath().string() << "\n";
+
+  struct sigaction sa {};
+  sa.sa_handler = onStopSignal;
+  struct sigaction old_int {}, old_term {};
+  sigaction(SIGINT, &sa, &old_int);
+  sigaction(SIGTERM, &sa, &old_term);
+  g_stop = 0;
+
+  LimitSink sink(recorder, a.frames);
+  source->start(sink);
+  const std::int64_t end_ns =
+      a.seconds > 0 ? drivers::steadyNowNs() + static_cast<std::int64_t>(a.seconds * 1e9) : 0;
+  while (!g_stop && !sink.full() && !source->finished() &&
+         source->status().state != drivers::SourceState::Error &&
+         (end_ns == 0 || drivers::steadyNowNs() < end_ns))
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  source->stop();
+  recorder.stop();
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGTERM, &old_term, nullptr);
+
+  server::RecorderStats st = recorder.stats();
+  drivers::SourceCounters c = source->counters();
+  std::cerr << "emalive record: " << st.frames_written << " frames in " << recorder.ampPath().string()
+            << " (dropped by the queue " << st.frames_dropped << ", gaps " << st.gaps
+            << "; source: crc errors " << c.crc_errors << ", resyncs " << c.resyncs << ", reconnects "
+            << c.reconnects << ")\n";
+  if (!recorder.error().empty()) throw DataError(recorder.error());
+  drivers::SourceStatus status = source->status();
+  if (status.state == drivers::SourceState::Error) throw DataError("source failed: " + status.reason);
+}
+
+}  // namespace
+
+// Registers the core session simulator as the generator of synth: sources (drivers never link
+// core). Used by record and fake-device; idempotent.
+void useSimulatorForSynthSources() {
+  if (drivers::synthGeneratorFactory()) return;
+  drivers::setSynthGeneratorFactory([](const drivers::SynthOptions& o) -> drivers::SynthGenerator {
+    std::optional<core::SensorLayout> layout = core::builtinLayout(o.layout);
+    if (!layout) throw drivers::SourceUriError("synth: unknown layout '" + o.layout + "'");
+    if (layout->channelCount() != protocol::kAg500Channels)
+      throw drivers::SourceUriError("synth: layout '" + o.layout + "' does not have 12 channels");
+    core::SimOptions so;
+    so.seed = o.seed;
+    so.noise_digits = o.noise * core::kAdcDigitsPerUnit;  // URI noise is in normalised units
+    so.rate_hz = o.rate_hz;
+    auto sim = std::make_shared<core::SessionSimulator>(*layout, so);
+    return [sim](protocol::AmpFrame& f) {
+      const core::SimSample& s = sim->next();
+      f.valid_mask = 0;
+      for (int c = 0; c < protocol::kAg500Channels; ++c) {
+        bool ok = true;
+        for (int t = 0; t < protocol::kAg500Transmitters; ++t) {
+          double v = s.amp[static_cast<std::size_t>(6 * c + t)];
+          f.amp[6 * c + t] = static_cast<float>(v);
+          ok = ok && std::isfinite(v);
+        }
+        if (ok) f.valid_mask |= static_cast<std::uint16_t>(1u << c);
+      }
+      return true;
+    };
+  });
+}
 
 void addRecordCommand(CLI::App& app) {
-  addReservedCommand(app, "record", "record a frame source to .amp sweeps");
+  useSimulatorForSynthSources();
+  auto args = std::make_shared<RecordArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "record", "record a frame source to AG500 .amp sweeps (DIR/0001.amp, ...) with JSON sidecars");
+  sub->add_option("--source", args->source,
+                  "source URI: replay:FILE.amp[?speed=1&loop=0&start=S], serial:/dev/ttyUSB0[?baud=N], "
+                  "usb:VID:PID[?serial=S], synth:[seed=N&noise=X]")
+      ->required();
+  sub->add_option("--out", args->out, "output folder (created if missing)")->required();
+  sub->add_option("--seconds", args->seconds, "stop after N seconds (default: until SIGINT/SIGTERM)");
+  sub->add_option("--frames", args->frames, "stop after N frames");
+  sub->add_option("--queue", args->queue, "frames the recorder queue holds before dropping")->capture_default_str();
+  sub->add_option("--sync-ms", args->sync_ms, "flush and fsync interval")->capture_default_str();
+  sub->callback([args] { runRecord(*args); });
 }
 
 }  // namespace emalive::cli

@@ -3,7 +3,10 @@ target_sources(emalive_cli_lib PRIVATE
   cmd_simulate.cpp
   cmd_convert.cpp
   cmd_info.cpp
+  convert_formats.cpp
+  convert_info.cpp
   cmd_solve.cpp
+  progress_bar.cpp
   cmd_biteplate.cpp
   cmd_palate.cpp
   cmd_record.cpp

@@ -1,7 +1,8 @@
 // Starts and stops the server under test: `emalive serve` (default) or, with EMALIVE_E2E_MOCK=1,
 // web-client/dev/mock-server.mjs (only to develop these tests; it is not the system under test).
 import { spawn, spawnSync } from 'node:child_process';
-import { existsSync, createWriteStream } from 'node:fs';
+import { existsSync, createWriteStream, mkdtempSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
 import { createServer } from 'node:net';
 import { join, dirname, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -12,13 +13,6 @@ export const useMock = process.env.EMALIVE_E2E_MOCK === '1';
 
 export function emaliveBinary() {
   return process.env.EMALIVE_BIN || join(ROOT, 'build', 'release', 'server', 'cli', 'emalive');
-}
-
-export function sharedData() {
-  const env = process.env.EMALIVE_SHARED_DATA;
-  if (env) return env;
-  const p = resolve(ROOT, '..', 'shared', 'data');
-  return existsSync(p) ? p : '';
 }
 
 // null when `serve` can run, else the reason to skip.
@@ -40,19 +34,29 @@ export function freePort() {
   });
 }
 
+// A 30 s simulated mngu0 session (`emalive simulate`, fixed seed), made once per test run: the
+// replay the viewer is tested on, with tongue coils the demo rig follows.
+let sessionAmp = '';
+function simulatedSession() {
+  if (sessionAmp) return sessionAmp;
+  const dir = mkdtempSync(join(tmpdir(), 'emalive-e2e-session-'));
+  const r = spawnSync(emaliveBinary(), ['simulate', dir, '--seconds', '30', '--seed', '7'], { encoding: 'utf8', timeout: 60000 });
+  if (r.status !== 0) throw new Error(`emalive simulate failed (${r.status}): ${r.stderr}`);
+  process.on('exit', () => rmSync(dir, { recursive: true, force: true }));
+  sessionAmp = join(dir, '0001.amp');
+  return sessionAmp;
+}
+
 // The command line for `serve`. EMALIVE_E2E_SERVE_ARGS overrides it entirely ({port}, {dist}
-// placeholders); otherwise --port, a replay --source (EMALIVE_E2E_SOURCE, else the shared
-// AG500 demo sweep when present, else the server's built-in session) and, if `serve --help`
+// placeholders); otherwise --port, a replay --source (EMALIVE_E2E_SOURCE, else a simulated
+// session) and, if `serve --help`
 // lists one of the usual flags for it, the viewer directory.
 export function serveArgs(port) {
   if (process.env.EMALIVE_E2E_SERVE_ARGS) {
     return process.env.EMALIVE_E2E_SERVE_ARGS.split(/\s+/).filter(Boolean).map((a) => a.replace('{port}', String(port)).replace('{dist}', DIST));
   }
   const args = ['serve', '--port', String(port)];
-  const data = sharedData();
-  const amp = data && join(data, 'ag500-tapadm-demo', '0001.amp');
-  // the demo sweep lasts 1.25 s: loop it (seq keeps rising: sample index + loops × samples)
-  const source = process.env.EMALIVE_E2E_SOURCE || (amp && existsSync(amp) ? `replay:${amp}?loop=1` : '');
+  const source = process.env.EMALIVE_E2E_SOURCE || `replay:${simulatedSession()}?loop=1`;
   if (source) args.push('--source', source);
   const help = spawnSync(emaliveBinary(), ['serve', '--help'], { encoding: 'utf8' }).stdout || '';
   const webFlag = ['--web-root', '--web-dir', '--static-root', '--static', '--www', '--viewer-dir', '--viewer'].find((f) => new RegExp(`${f}\\b`).test(help));
