@@ -1,19 +1,24 @@
 #!/usr/bin/env bash
 # Sets up the machine, builds and runs every test of emalive:
-#   1. the release build (gcc): unit, integration and fuzz-corpus regression tests, then the
-#      browser viewer's unit tests and its end-to-end tests in headless Chromium against serve;
-#   2. the sanitizer build (clang, ASan + UBSan): the same tests again, plus each libFuzzer
-#      target for a short run (EMALIVE_FUZZ_SECONDS, default 10 s each).
-# Options: --release-only, --sanitize-only. Build trees: build/release, build/sanitize.
+#   1. the release build (gcc, build/release): unit, integration and real-file tests, every fuzz
+#      corpus replayed as a regression test, then the browser viewer's unit tests and its
+#      end-to-end tests in headless Chromium against `emalive serve`;
+#   2. the fuzzing build (clang, ASan + UBSan + libFuzzer, build/fuzz): each fuzz target runs for
+#      EMALIVE_FUZZ_SECONDS (default 10 s).
+# Options:
+#   --sanitize   also build everything with clang ASan + UBSan (build/sanitize) and run the
+#                whole test suite there (slower; about twice the release build's time)
+#   --release-only / --fuzz-only   run one part.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-release=1 sanitize=1
+release=1 fuzz=1 sanitize=0
 for a in "$@"; do
   case "$a" in
-    --release-only) sanitize=0 ;;
-    --sanitize-only) release=0 ;;
-    *) echo "usage: scripts/test.sh [--release-only|--sanitize-only]" >&2; exit 2 ;;
+    --sanitize) sanitize=1 ;;
+    --release-only) fuzz=0 ;;
+    --fuzz-only) release=0 ;;
+    *) echo "usage: scripts/test.sh [--sanitize] [--release-only|--fuzz-only]" >&2; exit 2 ;;
   esac
 done
 
@@ -29,11 +34,19 @@ if [ $release = 1 ]; then
   bash web-client/scripts/test.sh
 fi
 
+sanitizer_env=(ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1)
+fuzz_seconds="${EMALIVE_FUZZ_SECONDS:-10}"
+
+if [ $fuzz = 1 ]; then
+  CC=clang CXX=clang++ cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DEMALIVE_SANITIZE=ON -DEMALIVE_FUZZ=ON -DEMALIVE_BENCH=OFF -DEMALIVE_FUZZ_SECONDS="$fuzz_seconds" >/dev/null
+  cmake --build build/fuzz -j "$jobs" --target fuzzers
+  env "${sanitizer_env[@]}" ctest --test-dir build/fuzz --output-on-failure -j "$jobs" -L fuzz
+fi
+
 if [ $sanitize = 1 ]; then
   CC=clang CXX=clang++ cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DEMALIVE_SANITIZE=ON -DEMALIVE_FUZZ=ON -DEMALIVE_BENCH=OFF \
-    -DEMALIVE_FUZZ_SECONDS="${EMALIVE_FUZZ_SECONDS:-10}" >/dev/null
+    -DEMALIVE_SANITIZE=ON -DEMALIVE_BENCH=OFF >/dev/null
   cmake --build build/sanitize -j "$jobs"
-  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    ctest --test-dir build/sanitize --output-on-failure -j "$jobs"
+  env "${sanitizer_env[@]}" ctest --test-dir build/sanitize --output-on-failure -j "$jobs"
 fi

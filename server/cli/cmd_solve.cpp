@@ -24,6 +24,8 @@
 #include "protocol/formats/pos_stream.hpp"
 #include "server/cli/cli_support.hpp"
 #include "server/cli/commands.hpp"
+#include "server/cli/convert_formats.hpp"
+#include "server/cli/head_correct.hpp"
 #include "server/cli/progress_bar.hpp"
 #include "server/core/model/orientation.hpp"
 #include "server/core/solve/frame_solver.hpp"
@@ -293,7 +295,7 @@ void addSolveCommand(CLI::App& app) {
       "samples have NaN poses). --config JSON: \"polarity\", \"calibration\", \"calibration_dir\",\n"
       "\"solver\" options (docs/solver.md). Output is identical for any --threads.");
   struct Args {
-    std::string in, out, config, head_out;
+    std::string in, out, config, head_out, layout, head_frame;
     int threads = 1;
     double rate_hz = 0;
   };
@@ -306,10 +308,40 @@ void addSolveCommand(CLI::App& app) {
   sub->add_option("--rate", args->rate_hz, "sampling rate in Hz (AG500 .amp stores none; default 200)")
       ->check(CLI::PositiveNumber);
   sub->add_option("--head-corrected", args->head_out, "also write head-corrected positions to this .pos");
+  sub->add_option("--layout", args->layout,
+                  "sensor layout NAME|FILE.json naming the reference coils (default: layout.json beside IN, else mngu0)");
+  sub->add_option("--head-frame", args->head_frame,
+                  "HEADFRAME.json from 'emalive biteplate' (default: the reference-coil rule on the first sample)");
   sub->callback([args] {
-    if (!args->head_out.empty())
-      throw UsageError("--head-corrected is not available yet (head correction is not wired into solve)");
+    if (args->head_out.empty() && (!args->layout.empty() || !args->head_frame.empty()))
+      throw UsageError("--layout and --head-frame only apply with --head-corrected OUT2.pos");
     runSolve(args->in, args->out, args->config, args->threads, args->rate_hz);
+    if (!args->head_out.empty()) {
+      HeadCorrectOptions head;
+      head.layout = args->layout;
+      head.sweep = args->in;
+      head.head_frame = args->head_frame;
+      writeHeadCorrected(args->out, args->head_out, head);
+    }
+  });
+
+  // `emalive convert IN.amp OUT.{pos,txt,est,bvh}`: solve into a temporary AG500 .pos beside OUT,
+  // then convert that to the target format.
+  setAmpToPosConverter([](const std::string& in, const std::string& out, const ConvertOptions& options,
+                          const TargetFormat& target) -> std::uint64_t {
+    const std::string tmp = out + ".solving.pos";
+    struct RemoveTmp {
+      std::string path;
+      ~RemoveTmp() {
+        std::error_code ec;
+        std::filesystem::remove(path, ec);
+      }
+    } remove_tmp{tmp};
+    runSolve(in, tmp, "", 1, options.rate_hz);
+    ConvertOptions from_pos = options;
+    from_pos.from = protocol::SweepFormat::Ag500Pos;
+    from_pos.to = target.name;
+    return convertFile(tmp, out, from_pos);
   });
 }
 

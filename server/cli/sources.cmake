@@ -6,6 +6,7 @@ target_sources(emalive_cli_lib PRIVATE
   convert_formats.cpp
   convert_info.cpp
   cmd_solve.cpp
+  head_correct.cpp
   progress_bar.cpp
   cmd_biteplate.cpp
   cmd_palate.cpp

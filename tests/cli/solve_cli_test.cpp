@@ -178,9 +178,53 @@ TEST(SolveCli, BadInputsExitWithClearErrors) {
   std::ofstream(dir / "short.amp", std::ios::binary) << "abcdef";
   r = run(dir, {"solve", (dir / "short.amp").string(), (dir / "o.pos").string()});
   EXPECT_EQ(r.code, 1);
-  r = run(dir, {"solve", (dir / "in.amp").string(), (dir / "o.pos").string(), "--head-corrected", (dir / "h.pos").string()});
+  r = run(dir, {"solve", (dir / "in.amp").string(), (dir / "o.pos").string(), "--layout", "mngu0"});
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("not available yet"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--head-corrected"), std::string::npos) << r.err;
+}
+
+// With --head-corrected every sensor is re-expressed in the head frame: the reference coils then
+// stay put although the simulated head drifts by millimetres in the Autokal frame.
+TEST(SolveCli, HeadCorrectedOutputHoldsTheReferenceCoilsStill) {
+  TempDir dir;
+  ASSERT_EQ(run(dir, {"simulate", dir.path().string(), "--seconds", "20", "--seed", "5"}).code, 0);
+  const CliResult r = run(dir, {"solve", (dir / "0001.amp").string(), (dir / "o.pos").string(), "--head-corrected",
+                                (dir / "h.pos").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto autokal = readPos(dir / "o.pos"), head = readPos(dir / "h.pos");
+  ASSERT_EQ(autokal.size(), head.size());
+  ASSERT_EQ(head.size(), 4000u * 12);
+  // mngu0 layout (config/layouts/mngu0.json): channel 7 behind the left ear, 10 on the upper
+  // incisors, which is the head frame's origin.
+  const int kLeftEar = 6, kUpperIncisor = 9;
+  auto spread = [](const std::vector<protocol::PosRecord>& v, int c) {
+    Vec3 lo = Vec3::Constant(1e9), hi = Vec3::Constant(-1e9);
+    for (std::size_t s = 0; s < v.size() / 12; ++s) {
+      const Vec3 p(v[s * 12 + c].x_mm, v[s * 12 + c].y_mm, v[s * 12 + c].z_mm);
+      lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    }
+    return (hi - lo).maxCoeff();
+  };
+  EXPECT_GT(spread(autokal, kLeftEar), 1.0) << "the simulated head should drift";
+  EXPECT_LT(spread(head, kLeftEar), 0.5);
+  for (std::size_t s = 0; s < head.size() / 12; ++s) {
+    const auto& ui = head[s * 12 + kUpperIncisor];
+    ASSERT_LT(Vec3(ui.x_mm, ui.y_mm, ui.z_mm).norm(), 0.5) << "sample " << s;
+    ASSERT_EQ(ui.extra, autokal[s * 12 + kUpperIncisor].extra) << "status is copied";
+  }
+}
+
+// `convert IN.amp OUT.bvh` solves first, then writes the BVH; no temporary file is left behind.
+TEST(SolveCli, ConvertSolvesAmplitudesIntoBvh) {
+  TempDir dir;
+  writeAmp(dir / "in.amp", 50);
+  const CliResult r = run(dir, {"convert", (dir / "in.amp").string(), (dir / "out.bvh").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string bvh = readBytes(dir / "out.bvh");
+  EXPECT_EQ(bvh.rfind("HIERARCHY", 0), 0u);
+  EXPECT_NE(bvh.find("Frames: 50"), std::string::npos);
+  EXPECT_NE(bvh.find("Frame Time: 0.005"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.bvh.solving.pos"));
 }
 
 TEST(SolveCli, RealDemoTrialMatchesTapadmOnChannelOne) {

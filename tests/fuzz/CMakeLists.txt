@@ -4,6 +4,9 @@
 #   (regression tests for past crashes, corpus/<target>/regression_*).
 set(EMALIVE_FUZZ_SECONDS 10 CACHE STRING "Seconds each fuzzer runs under ctest")
 
+# `fuzzers` builds every fuzz target and nothing else (the test command's fuzzing build).
+add_custom_target(fuzzers)
+
 function(emalive_add_fuzzer name source)
   cmake_parse_arguments(F "" "" "LIBS" ${ARGN})
   set(corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
@@ -18,6 +21,7 @@ function(emalive_add_fuzzer name source)
       COMMAND ${name} -max_total_time=${EMALIVE_FUZZ_SECONDS} -rss_limit_mb=2048
               -print_final_stats=1 ${work} ${corpus})
     set_tests_properties(fuzz.${name} PROPERTIES LABELS fuzz TIMEOUT 600)
+    add_dependencies(fuzzers ${name})
   else()
     add_executable(${name} ${source} standalone_main.cpp)
     target_link_libraries(${name} PRIVATE ${F_LIBS})
