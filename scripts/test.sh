@@ -28,6 +28,8 @@ jobs=$(nproc)
 if [ $release = 1 ]; then
   cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
   cmake --build build/release -j "$jobs"
+  # The viewer first: its pinned three.js also serves the BVH cross-check in ctest.
+  bash web-client/scripts/build.sh
   ctest --test-dir build/release --output-on-failure -j "$jobs"
   # In CI a missing precondition of the browser tests (chromium, the serve binary) is a failure.
   if [ "${CI:-}" = true ]; then export EMALIVE_E2E_STRICT=1; fi

@@ -69,7 +69,9 @@ TargetFormat defaultTarget(const std::string& out_path, const SweepHeader& in) {
     case SweepFormat::Ag500Amp:
       return parseTargetFormat(in.format == SweepFormat::Ag50xAmp ? "ag50x-amp" : "ag500-amp");
     case SweepFormat::Ag500Pos:
-      return parseTargetFormat(in.format == SweepFormat::Ag500Pos ? "ag500-pos" : "ag50x-pos");
+      // AG500 data (positions, or amplitudes solved) stays AG500; anything else becomes AG50x.
+      return parseTargetFormat(in.format == SweepFormat::Ag500Pos || in.format == SweepFormat::Ag500Amp ? "ag500-pos"
+                                                                                                     : "ag50x-pos");
     case SweepFormat::CarstensTxt: return parseTargetFormat("txt");
     case SweepFormat::EstTrack: return parseTargetFormat("est");
     case SweepFormat::Bvh: return parseTargetFormat("bvh");

@@ -153,13 +153,17 @@ TEST(CliConvert, ChainsThroughEveryPositionFormatWithChannelsAndNames) {
   EXPECT_FALSE(f.next(rf.data()));
 }
 
-TEST(CliConvert, AmplitudesToPositionsIsAUsageErrorPointingAtSolve) {
+// Amplitudes to positions goes through the solver: the same result as `emalive solve`.
+TEST(CliConvert, AmplitudesToPositionsSolvesLikeTheSolveCommand) {
   EMALIVE_REQUIRE_SHARED_FILE("ag500-tapadm-demo/0001.amp");
   TempDir dir;
   CliResult r = run(dir, {"convert", shared("ag500-tapadm-demo/0001.amp"), (dir / "x.pos").string()});
-  EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("emalive solve"), std::string::npos) << r.err;
-  EXPECT_FALSE(std::filesystem::exists(dir / "x.pos"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run(dir, {"solve", shared("ag500-tapadm-demo/0001.amp"), (dir / "s.pos").string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string converted = readBytes(dir / "x.pos");
+  EXPECT_EQ(converted.size(), 250u * 84 * 4);
+  EXPECT_TRUE(converted == readBytes(dir / "s.pos"));
 }
 
 TEST(CliConvert, BadDataExitsOneNamingTheOffsetAndLeavesNoOutput) {

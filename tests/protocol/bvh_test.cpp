@@ -239,12 +239,17 @@ TEST(Bvh, BadInputNamesTheLine) {
 namespace emalive::test {
 namespace {
 
-// Optional cross-check with the real three.js BVHLoader: runs when EMALIVE_THREE_DIR names a
-// folder with node_modules/three (e.g. `npm install three` there) and `node` is on the PATH.
+// Cross-check with the real three.js BVHLoader: runs when EMALIVE_THREE_DIR, else web-client/,
+// has node_modules/three (the viewer's pinned three.js, installed by the test command) and
+// `node` is on the PATH.
 TEST(Bvh, ThreeJsBvhLoaderLoadsTheSingleRootVariant) {
-  const char* three = std::getenv("EMALIVE_THREE_DIR");
-  if (!three || !*three || std::system("node --version >/dev/null 2>&1") != 0)
-    GTEST_SKIP() << "set EMALIVE_THREE_DIR to a folder with node_modules/three (and have node) to run";
+  const char* env = std::getenv("EMALIVE_THREE_DIR");
+  const std::string three_dir = env && *env ? env : (sourceDir() / "web-client").string();
+  const char* three = three_dir.c_str();
+  if (!std::filesystem::exists(std::filesystem::path(three_dir) / "node_modules/three") ||
+      std::system("node --version >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "no node_modules/three in " << three_dir
+                 << " (set EMALIVE_THREE_DIR, or run web-client/scripts/build.sh) or no node";
   TempDir dir;
   auto want = writeBvh((dir / "s.bvh").string(), true, 30);
   const int frame = 17;
