@@ -133,6 +133,8 @@ SolveConfig readConfig(const std::string& path) {
     j = nlohmann::json::parse(ss.str());
   } catch (const nlohmann::json::parse_error& e) {
     throw FormatError::atOffset(path, e.byte, "valid JSON", e.what());
+  } catch (const nlohmann::json::exception& e) {  // out_of_range: a number too large for a double
+    throw FormatError::inFile(path, "valid JSON", e.what());
   }
   if (!j.is_object()) throw FormatError::inFile(path, "a JSON object", j.dump());
   const std::filesystem::path base = std::filesystem::path(path).parent_path();

@@ -196,6 +196,8 @@ DaemonConfig loadDaemonConfig(const std::filesystem::path& path) {
     const auto line = 1 + std::count(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(at), '\n');
     throw FormatError::atLine(path.string(), static_cast<std::uint64_t>(line), "valid JSON",
                               std::string(e.what()).substr(0, 160));
+  } catch (const json::exception& e) {  // out_of_range: a number too large for a double
+    throw FormatError::inFile(path.string(), "valid JSON", std::string(e.what()).substr(0, 160));
   }
   return parseDaemonConfig(j, path.string());
 }

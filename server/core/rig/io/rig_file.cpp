@@ -104,6 +104,8 @@ RigFile parseRigFile(std::string_view text, const std::string& file) {
     root = Json::parse(text.begin(), text.end());
   } catch (const Json::parse_error& e) {
     throw FormatError::atOffset(file, e.byte > 0 ? e.byte - 1 : 0, "valid JSON", e.what());
+  } catch (const Json::exception& e) {  // out_of_range: a number too large for a double
+    throw FormatError::inFile(file, "valid JSON", e.what());
   }
   const Parser p(file);
   p.object(root, "(top level)");
