@@ -2,16 +2,30 @@
 
 #include <chrono>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 #include "drivers/replay/replay_source.hpp"
 #include "drivers/source_uri.hpp"
+#include "protocol/format_error.hpp"
 #include "protocol/messages/server_messages.hpp"
+#include "server/core/solve/head_frame_json.hpp"
+#include "server/core/solve/palate_json.hpp"
 #include "server/daemon/sim_generator.hpp"
 #include "server/daemon/solver_processor.hpp"
 
 namespace emalive::server {
 namespace {
+
+// The text of a file named by configuration key `key` (pipeline.head_frame, pipeline.palate).
+std::string readFile(const std::string& path, const std::string& key) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw protocol::FormatError::inFile(path, "a readable file (key " + key + ")", "cannot open it");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
 
 std::int64_t steadyNs() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -84,6 +98,9 @@ Daemon::Daemon(DaemonConfig config, std::unique_ptr<FrameProcessor> processor)
     o.solver.sample_rate_hz = rateHz();
     o.polarity = config_.polarity == "old" ? core::T6Polarity::Old : core::T6Polarity::New;
     o.head_frame = config_.coordinates == "head";
+    if (!config_.head_frame.empty()) o.given_head_frame = core::headFrameFromJson(readFile(config_.head_frame, "pipeline.head_frame"), config_.head_frame);
+    if (!config_.palate.empty())
+      o.palate_contour_mm = core::palateFromJson(readFile(config_.palate, "pipeline.palate"), config_.palate).contour.points_mm;
     o.rig = config_.rig == "demo";
     processor_ = std::make_unique<SolverProcessor>(layout_, o);
   }

@@ -126,6 +126,12 @@ void validateDaemonConfig(const DaemonConfig& c, const std::string& file) {
   if (c.source.empty()) throw FormatError::inFile(file, "key 'source': a source URI", "\"\"");
   if (c.bind.empty()) throw FormatError::inFile(file, "key 'http.bind': an IP address", "\"\"");
   oneOf(file, "pipeline.coordinates", c.coordinates, {"head", "autokal"});
+  if (!c.palate.empty() && c.coordinates != "head")
+    throw FormatError::inFile(file, "key 'pipeline.palate' only with pipeline.coordinates \"head\"",
+                              "coordinates \"" + c.coordinates + "\"");
+  if (!c.head_frame.empty() && c.coordinates != "head")
+    throw FormatError::inFile(file, "key 'pipeline.head_frame' only with pipeline.coordinates \"head\"",
+                              "coordinates \"" + c.coordinates + "\"");
   oneOf(file, "solver.polarity", c.polarity, {"new", "old"});
   oneOf(file, "rig", c.rig, {"demo", ""});
   if (!c.viewer_token.empty() && c.viewer_token.size() < 16)
@@ -165,6 +171,8 @@ DaemonConfig parseDaemonConfig(const json& j, const std::string& file) {
   top.object("pipeline", [&](ObjectReader& r) {
     r.integer("queue_frames", c.queue_frames, 2, 1 << 20);
     r.string("coordinates", c.coordinates);
+    r.string("head_frame", c.head_frame);
+    r.string("palate", c.palate);
   });
   top.object("solver", [&](ObjectReader& r) {
     r.string("polarity", c.polarity);
@@ -216,7 +224,7 @@ json toJson(const DaemonConfig& c) {
             {"slow_client_close_s", c.slow_client_close_s},
             {"ping_interval_s", c.ping_interval_s},
             {"pong_timeout_s", c.pong_timeout_s}}},
-          {"pipeline", {{"queue_frames", c.queue_frames}, {"coordinates", c.coordinates}}},
+          {"pipeline", {{"queue_frames", c.queue_frames}, {"coordinates", c.coordinates}, {"head_frame", c.head_frame}, {"palate", c.palate}}},
           {"solver", {{"polarity", c.polarity}}},
           {"recording", {{"dir", c.recording_dir}, {"start", c.recording_start}, {"sync_interval_ms", c.recording_sync_interval_ms}}},
           {"stream", {{"mesh_keyframe_interval", c.mesh_keyframe_interval}}},

@@ -35,6 +35,11 @@ struct DaemonConfig {
 
   std::size_t queue_frames = 64;
   std::string coordinates = "head";  // "head" (head correction) or "autokal" (as solved)
+  // HEADFRAME.json from `emalive biteplate`; "": the reference-coil rule applied to the first
+  // frame in which every reference coil of the layout is solved.
+  std::string head_frame;
+  // PALATE.json from `emalive palate`: the measured palate contour sent to viewers in /api/mesh.
+  std::string palate;
   std::string polarity = "new";      // T6 polarity of the device: "new" or "old"
 
   std::string recording_dir = "recordings";

@@ -21,7 +21,8 @@ bool hasPose(const protocol::CoilPose& c) {
 
 }  // namespace
 
-RigStage::RigStage(const std::vector<std::string>& channel_names)
+RigStage::RigStage(const std::vector<std::string>& channel_names,
+                   const std::vector<Eigen::Vector3d>& palate_contour_mm)
     : rig_([] {
         auto a = core::rig::assets::makeDemoAssets();
         return core::rig::Rig(a.rig, a.tongue);
@@ -37,11 +38,13 @@ RigStage::RigStage(const std::vector<std::string>& channel_names)
   coils_mm_.resize(3, static_cast<Eigen::Index>(slot_channel_.size()));
   bind_sum_ = Eigen::Matrix3Xd::Zero(3, coils_mm_.cols());
   const auto assets = core::rig::assets::makeDemoAssets();
+  nlohmann::json contour = nlohmann::json::array();
+  for (const Eigen::Vector3d& p : palate_contour_mm) contour.push_back({p.x(), p.y(), p.z()});
   jaw_vertices_ = static_cast<std::size_t>(assets.mandible.vertexCount());
   topology_ = nlohmann::json{{"tongue", meshJson(assets.tongue)},
                              {"jaw", meshJson(assets.mandible)},
                              {"palate", meshJson(assets.maxilla)},
-                             {"palate_contour", nlohmann::json::array()}}
+                             {"palate_contour", contour}}
                   .dump();
 }
 

@@ -18,9 +18,11 @@ namespace emalive::server {
 
 class RigStage {
  public:
-  // channel_names: the layout's sensor names in channel order. Throws std::runtime_error when
-  // a coil the rig needs is not in the layout.
-  explicit RigStage(const std::vector<std::string>& channel_names);
+  // channel_names: the layout's sensor names in channel order; palate_contour_mm: the session's
+  // measured palate (head frame, from `emalive palate`), empty if none. Throws
+  // std::runtime_error when a coil the rig needs is not in the layout.
+  explicit RigStage(const std::vector<std::string>& channel_names,
+                    const std::vector<Eigen::Vector3d>& palate_contour_mm = {});
 
   // Poses the rig; returns the mesh frame. Coils without a pose hold their last position.
   protocol::MeshFrame evaluate(const std::vector<protocol::CoilPose>& coils);

@@ -34,19 +34,21 @@ protocol::PosRecord toPosRecord(const protocol::CoilPose& c) {
 }
 
 SolverProcessor::SolverProcessor(const core::SensorLayout& layout, const SolverProcessorOptions& o)
-    : solver_(o.solver, o.polarity, layout.channelCount()) {
-  if (o.head_frame) {
+    : solver_(o.solver, o.polarity, layout.channelCount()), layout_(layout), head_correction_(o.head_frame) {
+  if (o.head_frame && o.given_head_frame) {
+    head_.emplace(*o.given_head_frame);
+  } else if (o.head_frame) {
+    // Checked now so a layout without usable reference coils fails at start; the frame itself
+    // comes from the first measured frame (the layout's nominal poses are not the speaker's).
     std::string why;
-    auto frame = core::headFrameFromLayout(layout, &why);
-    if (!frame)
+    if (!core::headFrameFromLayout(layout, &why))
       throw std::runtime_error("head correction needs the layout's reference coils: " + why +
                                " (set pipeline.coordinates to \"autokal\" to stream as solved)");
-    head_.emplace(*frame);
   }
   if (o.rig && o.head_frame) {
     std::vector<std::string> names;
     for (const auto& ch : layout.channels) names.push_back(ch.name);
-    rig_ = std::make_unique<RigStage>(names);
+    rig_ = std::make_unique<RigStage>(names, o.palate_contour_mm);
   }
   summaries_.resize(static_cast<std::size_t>(solver_.channels()));
   poses_.resize(summaries_.size());
@@ -67,6 +69,10 @@ void SolverProcessor::process(const protocol::AmpFrame& frame, ProcessedFrame& o
   }
   bool frame_ok = true;
   const core::HeadFit* fit = nullptr;
+  if (head_correction_ && !head_) {
+    if (auto measured = core::headFrameFromReferences(layout_, poses_)) head_.emplace(*measured);
+  }
+  if (head_correction_) frame_ok = false;
   if (head_) {
     core::HeadFit f = head_->fit(poses_);
     if (f.ok) last_fit_ = std::move(f);
@@ -83,7 +89,10 @@ void SolverProcessor::process(const protocol::AmpFrame& frame, ProcessedFrame& o
     w.rms = static_cast<float>(s.rms);
     if (s.status == core::SolveStatus::Failed) ++out.solver_failures;
     core::CoilPose p = poses_[c];
-    if (core::hasPose(s.status) && !frame_ok) w.status = protocol::CoilStatus::Failed;
+    if (core::hasPose(s.status) && !frame_ok) {  // solved, but no head frame to express it in yet
+      w.status = protocol::CoilStatus::Failed;
+      p = core::CoilPose::missing();
+    }
     if (fit && core::hasPose(s.status)) p = core::HeadTracker::toHead(*fit, p);
     for (int k = 0; k < 3; ++k) {
       w.pos_mm[k] = static_cast<float>(p.pos_mm[k]);

@@ -21,6 +21,11 @@ struct SolverProcessorOptions {
   core::SolverOptions solver;
   core::T6Polarity polarity = core::T6Polarity::New;
   bool head_frame = true;
+  // The head frame to use (from a bite-plate HEADFRAME.json); without one it is taken from the
+  // first frame in which every reference coil of the layout is solved.
+  std::optional<core::HeadFrame> given_head_frame;
+  // The session's palate contour (head frame, from `emalive palate`) for the rig's topology.
+  std::vector<Eigen::Vector3d> palate_contour_mm;
   bool rig = true;  // the demo rig (needs head_frame and the layout's T1, T2, T3, jaw)
 };
 
@@ -38,6 +43,8 @@ class SolverProcessor : public FrameProcessor {
 
  private:
   core::FrameSolver solver_;
+  core::SensorLayout layout_;
+  bool head_correction_ = false;
   std::optional<core::HeadTracker> head_;
   std::optional<core::HeadFit> last_fit_;
   std::vector<core::SolveSummary> summaries_;

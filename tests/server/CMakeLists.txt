@@ -1,6 +1,7 @@
 # Tests of protocol/messages, server/hub and server/daemon (real sockets, a WebSocket++ client).
 emalive_add_test(server_messages_test SOURCES messages_test.cpp LIBS emalive_protocol)
 emalive_add_test(server_daemon_config_test SOURCES daemon_config_test.cpp LIBS emalive_daemon)
+emalive_add_test(server_solver_processor_test SOURCES solver_processor_test.cpp LIBS emalive_daemon)
 find_package(websocketpp REQUIRED)
 emalive_add_test(server_hub_test SOURCES hub_test.cpp LIBS emalive_hub websocketpp::websocketpp emalive_asio)
 
@@ -28,4 +29,12 @@ if(EXISTS /usr/bin/python3)
                    $<TARGET_FILE:emalive> ${PROJECT_SOURCE_DIR}/examples/coils_client.py
                    ${EMALIVE_SHARED_DATA_DIR}/ag500-tapadm-demo/0001.amp)
   set_tests_properties(server.serve_poses_equal_solve PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+endif()
+
+# A bite-plate head frame and a measured palate (biteplate, palate) configured into serve: the
+# palate contour is what /api/mesh serves.
+if(EXISTS /usr/bin/python3)
+  add_test(NAME server.serve_head_frame_and_palate
+           COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/serve_head_frame_palate.sh $<TARGET_FILE:emalive>)
+  set_tests_properties(server.serve_head_frame_and_palate PROPERTIES TIMEOUT 120)
 endif()
