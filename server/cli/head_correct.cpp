@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <limits>
 #include <optional>
@@ -68,6 +69,8 @@ void writeHeadCorrected(const std::string& in_pos, const std::string& out_pos, c
   std::vector<protocol::PosRecord> in(channels), out(channels);
   std::vector<core::CoilPose> poses(channels);
   std::vector<double> residuals;
+  std::ofstream report(out_pos + ".headfit.tsv");
+  report << "sample\tfitted\tresidual_mm\tmax_residual_mm\treferences_used\tflagged\n";
   std::uint64_t samples = 0, unfitted = 0, flagged = 0;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   while (reader.next(in.data())) {
@@ -75,6 +78,11 @@ void writeHeadCorrected(const std::string& in_pos, const std::string& out_pos, c
     for (int c = 0; c < channels; ++c) poses[c] = coilPoseFromRecord(in[c]);
     const core::HeadFit fit = tracker.fit(poses);
     if (fit.flagged != 0) ++flagged;
+    std::string flagged_names;
+    for (std::size_t k = 0; k < tracker.frame().references.size(); ++k)
+      if (fit.flagged >> k & 1u) flagged_names += (flagged_names.empty() ? "" : ",") + tracker.frame().references[k].name;
+    report << samples - 1 << '\t' << (fit.ok ? 1 : 0) << '\t' << fit.residual_mm << '\t' << fit.max_residual_mm << '\t'
+           << fit.used << '\t' << (flagged_names.empty() ? "-" : flagged_names) << '\n';
     if (fit.ok) residuals.push_back(fit.residual_mm);
     else ++unfitted;
     for (int c = 0; c < channels; ++c) {
@@ -90,6 +98,8 @@ void writeHeadCorrected(const std::string& in_pos, const std::string& out_pos, c
     writer.write(out.data());
   }
   writer.close();
+  report.close();
+  if (!report) throw DataError("cannot write " + out_pos + ".headfit.tsv");
 
   double median = std::numeric_limits<double>::quiet_NaN(), worst = median;
   if (!residuals.empty()) {

@@ -14,8 +14,10 @@ struct HeadCorrectOptions {
 
 // Reads the positions in `in_pos` (Autokal frame), writes `out_pos` in the head frame, same
 // format and header. rms and status ("extra") are copied; a sample whose head pose cannot be
-// fitted (too few reference coils solved) gets NaN poses and status 0 (failed). Prints a summary
-// (samples fitted, median and largest reference residual, coils flagged as drifting) to stderr.
+// fitted (too few reference coils solved) gets NaN poses and status 0 (failed).
+// Beside it, `out_pos` + ".headfit.tsv" reports the head fit of every sample: sample (0-based),
+// fitted (1/0), reference residual rms and max (mm), reference coils used, and the names of
+// reference coils flagged as drifting (comma-separated, "-" for none). A summary goes to stderr.
 void writeHeadCorrected(const std::string& in_pos, const std::string& out_pos, const HeadCorrectOptions& options);
 
 }  // namespace emalive::cli

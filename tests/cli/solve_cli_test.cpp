@@ -8,6 +8,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -206,6 +207,25 @@ TEST(SolveCli, HeadCorrectedOutputHoldsTheReferenceCoilsStill) {
     return (hi - lo).maxCoeff();
   };
   EXPECT_GT(spread(autokal, kLeftEar), 1.0) << "the simulated head should drift";
+  // The per-sample head fit report: a header line and one line per sample, all fitted.
+  std::istringstream report(readBytes(dir / "h.pos.headfit.tsv"));
+  std::string line;
+  std::getline(report, line);
+  EXPECT_EQ(line, "sample\tfitted\tresidual_mm\tmax_residual_mm\treferences_used\tflagged");
+  int lines = 0;
+  while (std::getline(report, line)) {
+    std::istringstream f(line);
+    int sample = -1, fitted = 0, used = 0;
+    double rms = -1, max = -1;
+    std::string flagged;
+    f >> sample >> fitted >> rms >> max >> used >> flagged;
+    ASSERT_EQ(sample, lines) << line;
+    EXPECT_EQ(fitted, 1) << line;
+    EXPECT_LT(rms, 0.5) << line;
+    EXPECT_EQ(used, 4) << line;  // ears, nose bridge, upper incisor
+    ++lines;
+  }
+  EXPECT_EQ(lines, 4000);
   EXPECT_LT(spread(head, kLeftEar), 0.5);
   for (std::size_t s = 0; s < head.size() / 12; ++s) {
     const auto& ui = head[s * 12 + kUpperIncisor];
