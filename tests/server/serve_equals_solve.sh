@@ -3,6 +3,7 @@
 # the same coil poses as `emalive solve FILE` on the same file, frame by frame.
 # Usage: serve_equals_solve.sh EMALIVE CLIENT.py AMP_FILE
 set -u
+source "$(dirname "$0")/serve_port.sh"
 emalive=$1; client=$2; amp=$3
 [ -f "$amp" ] || { echo "reference data $amp not found; skipping"; exit 77; }
 /usr/bin/python3 -c 'import websockets' 2>/dev/null || { echo "python3-websockets missing; skipping"; exit 77; }
@@ -15,13 +16,7 @@ cat >"$work/serve.json" <<JSON
 JSON
 "$emalive" serve --config "$work/serve.json" >"$work/log" 2>&1 &
 srv=$!
-port=""
-for _ in $(seq 100); do
-  port=$(sed -n 's|.*listening on http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$work/log")
-  [ -n "$port" ] && break
-  sleep 0.1
-done
-[ -n "$port" ] || { echo "serve did not start:"; cat "$work/log"; exit 1; }
+waitForServePort "$work/log"
 /usr/bin/python3 "$client" --url "ws://127.0.0.1:$port/" --frames 150 --quiet --check-order --csv "$work/served.csv" || exit 1
 kill -TERM "$srv"; wait "$srv"; srv=""
 /usr/bin/python3 - "$work/solved.pos" "$work/served.csv" <<'PY' || exit 1

@@ -5,6 +5,7 @@
 # that the recording is complete (no gaps, sidecar complete) after SIGTERM.
 # Usage: serve_fake_device.sh EMALIVE CLIENT.py SOURCE_URI
 set -u
+source "$(dirname "$0")/serve_port.sh"
 emalive=$1; client=$2; source=$3
 if ! /usr/bin/python3 -c 'import websockets' 2>/dev/null; then
   echo "python3-websockets is not installed (scripts/setup.sh installs it); skipping"; exit 77
@@ -22,13 +23,7 @@ done
 [ -n "$pty" ] || { echo "fake-device gave no PTY:"; cat "$work/dev" "$work/dev.err"; exit 1; }
 "$emalive" serve --source "serial:$pty" --port 0 --record "$work/rec" >"$work/log" 2>&1 &
 srv=$!
-port=""
-for _ in $(seq 100); do
-  port=$(sed -n 's|.*listening on http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$work/log")
-  [ -n "$port" ] && break
-  sleep 0.1
-done
-[ -n "$port" ] || { echo "serve did not start:"; cat "$work/log"; exit 1; }
+waitForServePort "$work/log"
 # 600 frames = 3 s of device time: at least two stalls of 300 ms on the way.
 /usr/bin/python3 "$client" --url "ws://127.0.0.1:$port/" --frames 600 --quiet --check-order --timeout 20 || { cat "$work/log"; exit 1; }
 kill -TERM "$srv"; wait "$srv"; rc=$?; srv=""

@@ -4,6 +4,7 @@
 # --head-frame`), and `serve` with pipeline.head_frame and pipeline.palate serves that contour in
 # /api/mesh. Usage: serve_head_frame_palate.sh EMALIVE
 set -u
+source "$(dirname "$0")/serve_port.sh"
 emalive=$1
 work=$(mktemp -d); pid=""; trap '[ -n "$pid" ] && kill "$pid" 2>/dev/null; rm -rf "$work"' EXIT
 "$emalive" simulate "$work/bite" --seconds 5 --seed 3 --kind biteplate >/dev/null 2>&1 || { echo "simulate biteplate failed"; exit 1; }
@@ -16,13 +17,7 @@ cat >"$work/config.json" <<JSON
 JSON
 "$emalive" serve --config "$work/config.json" >"$work/log" 2>&1 &
 pid=$!
-port=""
-for _ in $(seq 100); do
-  port=$(sed -n 's|.*listening on http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$work/log")
-  [ -n "$port" ] && break
-  sleep 0.1
-done
-[ -n "$port" ] || { echo "serve did not start:"; cat "$work/log"; exit 1; }
+waitForServePort "$work/log"
 /usr/bin/python3 - "$port" "$work/palate.json" <<'PY' || exit 1
 import json, sys, urllib.request
 mesh = json.load(urllib.request.urlopen("http://127.0.0.1:%s/api/mesh" % sys.argv[1], timeout=10))

@@ -3,6 +3,7 @@
 # it (every seq in order at 200 Hz, then decimated), sends SIGTERM and checks the clean exit and
 # the recording. Usage: serve_python_example.sh EMALIVE CLIENT.py
 set -u
+source "$(dirname "$0")/serve_port.sh"
 emalive=$1; client=$2
 if ! /usr/bin/python3 -c 'import websockets' 2>/dev/null; then
   echo "python3-websockets is not installed (scripts/setup.sh installs it); skipping"; exit 77
@@ -13,13 +14,7 @@ work=$(mktemp -d); pid=""; trap '[ -n "$pid" ] && kill "$pid" 2>/dev/null; rm -r
 [ "$rc" -ne 0 ] && grep -q "token" "$work/refused" || { echo "bind 0.0.0.0 without token: rc $rc"; cat "$work/refused"; exit 1; }
 "$emalive" serve --port 0 --record "$work/rec" >"$work/log" 2>&1 &
 pid=$!
-port=""
-for _ in $(seq 100); do
-  port=$(sed -n 's|.*listening on http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$work/log")
-  [ -n "$port" ] && break
-  sleep 0.1
-done
-[ -n "$port" ] || { echo "serve did not start:"; cat "$work/log"; exit 1; }
+waitForServePort "$work/log"
 /usr/bin/python3 "$client" --url "ws://127.0.0.1:$port/" --frames 400 --quiet --check-order --csv "$work/out.csv" || exit 1
 /usr/bin/python3 "$client" --url "ws://127.0.0.1:$port/" --frames 20 --rate 50 --quiet --check-order || exit 1
 rows=$(($(wc -l <"$work/out.csv") - 1))
