@@ -24,6 +24,21 @@ std::string shown(const json& j) {
 
 json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
+}  // namespace
+
+json parseJsonObject(const std::string& text, const std::string& source) {
+  json root;
+  try {
+    root = json::parse(text);
+  } catch (const json::exception& e) {  // parse_error, or out_of_range for number overflow
+    throw LayoutError(source, "(document)", "JSON", std::string("a syntax error: ") + e.what());
+  }
+  if (!root.is_object()) throw LayoutError(source, "(document)", "a JSON object", shown(root));
+  return root;
+}
+
+namespace {
+
 class Parser {
  public:
   explicit Parser(std::string source) : source_(std::move(source)) {}
@@ -59,13 +74,7 @@ class Parser {
   }
 
   SensorLayout layout(const std::string& text) const {
-    json root;
-    try {
-      root = json::parse(text);
-    } catch (const json::exception& e) {  // parse_error, or out_of_range for number overflow
-      fail("(document)", "JSON", std::string("a syntax error: ") + e.what());
-    }
-    if (!root.is_object()) fail("(document)", "a JSON object", shown(root));
+    json root = parseJsonObject(text, source_);
     if (auto f = string(root, "", "format", false); !f.empty() && f != "emalive-sensor-layout")
       fail("format", "\"emalive-sensor-layout\"", "\"" + f + "\"");
     if (auto f = string(root, "", "frame", false); !f.empty() && f != "autokal_mm")

@@ -13,6 +13,7 @@
 //     ...]
 // }
 // "channel" must count 1, 2, 3, ... in order; rest_axis must be non-zero (it is normalised).
+#include <nlohmann/json_fwd.hpp>
 #include <stdexcept>
 #include <string>
 
@@ -31,6 +32,10 @@ class LayoutError : public std::runtime_error {
  private:
   std::string key_;
 };
+
+// Parses `text` as one JSON object, for this file and its siblings (head frame, palate); a syntax
+// error or a number too large for a double, or a non-object, throws LayoutError naming `source`.
+nlohmann::ordered_json parseJsonObject(const std::string& text, const std::string& source);
 
 std::string layoutToJson(const SensorLayout& layout);
 // `source` names the text's origin (a file path) in errors.

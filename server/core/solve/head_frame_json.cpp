@@ -71,13 +71,7 @@ std::string headFrameToJson(const HeadFrame& f, const std::string& quality_json)
 }
 
 HeadFrame headFrameFromJson(const std::string& text, const std::string& source) {
-  json root;
-  try {
-    root = json::parse(text);
-  } catch (const json::exception& e) {  // parse_error, or out_of_range for number overflow
-    throw LayoutError(source, "(document)", "JSON", std::string("a syntax error: ") + e.what());
-  }
-  if (!root.is_object()) throw LayoutError(source, "(document)", "a JSON object", shown(root));
+  json root = parseJsonObject(text, source);
   if (str(root, source, "", "format") != "emalive-head-frame")
     throw LayoutError(source, "format", "\"emalive-head-frame\"", root.contains("format") ? shown(root["format"]) : "nothing");
   HeadFrame f;

@@ -47,13 +47,7 @@ std::string palateToJson(const PalateFile& f) {
 }
 
 PalateFile palateFromJson(const std::string& text, const std::string& source) {
-  json root;
-  try {
-    root = json::parse(text);
-  } catch (const json::exception& e) {  // parse_error, or out_of_range for number overflow
-    throw LayoutError(source, "(document)", "JSON", std::string("a syntax error: ") + e.what());
-  }
-  if (!root.is_object()) throw LayoutError(source, "(document)", "a JSON object", shown(root));
+  json root = parseJsonObject(text, source);
   if (!root.contains("format") || root["format"] != "emalive-palate")
     throw LayoutError(source, "format", "\"emalive-palate\"", root.contains("format") ? shown(root["format"]) : "nothing");
   PalateFile f;
