@@ -3,12 +3,18 @@
 
     /usr/bin/python3 bench/bench_serve.py BUILD/server/cli/emalive [--seconds 10] [--clients 1,8,32]
 
-For each client count it starts `emalive serve` (synth: source at 200 Hz, binary coils),
+For each client count it starts `emalive serve` (its default source: the built-in session replayed
+at 200 Hz; binary coils),
 connects N clients (Debian's python3-websockets, one asyncio process), and reports per frame:
   server: t_sent - t_received   (device frame in -> handed to the socket, server clocks only)
   e2e:    client receive time - t_received (includes loopback and this Python client)
 as p50/p99 in ms over all clients, frames received vs expected, skipped frames, and the
 server's CPU (fraction of one core) and peak RSS (VmHWM). Figures, not pass/fail.
+
+Mesh viewers (60 Hz, int16 by default) run in --client-procs separate processes so that the
+Python clients are not the bottleneck; --find-mesh-limit steps the viewer count up (by 25 from
+the first --mesh-viewers count) until a viewer is skipped frames, gets < 95 % of its rate or the
+server needs more than one core, and prints the largest count that held.
 """
 import argparse, asyncio, json, os, re, struct, subprocess, sys, time
 
@@ -69,7 +75,22 @@ async def mesh_viewer(url, seconds, counts, ready, encoding):
         counts.append(n)
 
 
-async def run_mesh(emalive, n_viewers, seconds, encoding):
+def mesh_viewer_process(url, n, seconds, encoding, conn):
+    """One client process: n mesh viewers on one asyncio loop; sends their frame counts back."""
+    async def all_viewers():
+        counts, ready = [], []
+        tasks = [asyncio.create_task(mesh_viewer(url, seconds, counts, ready, encoding)) for _ in range(n)]
+        while len(ready) < n:
+            await asyncio.sleep(0.05)
+        conn.send("ready")
+        await asyncio.gather(*tasks)
+        return counts
+    conn.send(asyncio.run(all_viewers()))
+
+
+def run_mesh(emalive, n_viewers, seconds, encoding, client_procs):
+    """Returns (held, summary line)."""
+    import multiprocessing, urllib.request
     proc = subprocess.Popen([emalive, "serve", "--port", "0"], stdout=subprocess.PIPE, text=True)
     port = None
     for line in proc.stdout:
@@ -78,23 +99,39 @@ async def run_mesh(emalive, n_viewers, seconds, encoding):
             port = int(m.group(1))
             break
     url = "ws://127.0.0.1:%d/" % port
-    counts, ready = [], []
-    tasks = [asyncio.create_task(mesh_viewer(url, seconds, counts, ready, encoding)) for _ in range(n_viewers)]
-    while len(ready) < n_viewers:
-        await asyncio.sleep(0.05)
+    procs, pipes = [], []
+    per = [n_viewers // client_procs + (1 if i < n_viewers % client_procs else 0) for i in range(client_procs)]
+    for k in [k for k in per if k]:
+        a, b = multiprocessing.Pipe()
+        pr = multiprocessing.Process(target=mesh_viewer_process, args=(url, k, seconds, encoding, b))
+        pr.start()
+        procs.append(pr)
+        pipes.append(a)
+    for a in pipes:
+        a.recv()  # "ready"
+    skipped0 = int(re.search(r"^emalive_client_frames_skipped_total (\d+)",
+                             urllib.request.urlopen("http://127.0.0.1:%d/metrics" % port, timeout=5).read().decode(), re.M).group(1))
     cpu0, t0 = proc_cpu_s(proc.pid), time.time()
-    await asyncio.sleep(seconds)
+    time.sleep(seconds)
     cpu1, t1 = proc_cpu_s(proc.pid), time.time()
-    import urllib.request
     text = urllib.request.urlopen("http://127.0.0.1:%d/metrics" % port, timeout=5).read().decode()
-    skipped = int(re.search(r"^emalive_client_frames_skipped_total (\d+)", text, re.M).group(1))
-    await asyncio.gather(*tasks)
+    skipped = int(re.search(r"^emalive_client_frames_skipped_total (\d+)", text, re.M).group(1)) - skipped0
+    counts = [c for a in pipes for c in a.recv()]
+    for pr in procs:
+        pr.join()
     hwm = proc_hwm_mb(proc.pid)
     proc.terminate()
     proc.wait(timeout=10)
-    print("mesh viewers %3d (%s, 60 Hz): frames received %d (%.1f Hz per viewer) | skipped %d | server cpu %.1f %% of a core | peak RSS %.1f MB"
-          % (n_viewers, encoding, sum(counts), sum(counts) / max(1, n_viewers) / (seconds + 1.0), skipped,
-             100 * (cpu1 - cpu0) / (t1 - t0), hwm), flush=True)
+    per_viewer_hz = sum(counts) / max(1, n_viewers) / (seconds + 1.0)
+    cpu = (cpu1 - cpu0) / (t1 - t0)
+    want_hz = 200.0 / round(200.0 / 60)
+    held = skipped == 0 and min(counts or [0]) / (seconds + 1.0) >= 0.95 * want_hz and cpu <= 1.0
+    line = ("mesh viewers %3d (%s, 60 Hz, %d client processes): %.1f Hz per viewer (slowest %.1f) | skipped %d | "
+            "server cpu %.1f %% of a core | peak RSS %.1f MB | %s"
+            % (n_viewers, encoding, len(procs), per_viewer_hz, min(counts or [0]) / (seconds + 1.0), skipped,
+               100 * cpu, hwm, "held" if held else "NOT held"))
+    print(line, flush=True)
+    return held
 
 
 def pct(v, q):
@@ -143,11 +180,20 @@ def main():
     p.add_argument("--clients", default="1,8,32")
     p.add_argument("--mesh-viewers", default="50", help="counts of 60 Hz mesh viewers to try ('' = none)")
     p.add_argument("--mesh-encoding", default="int16")
+    p.add_argument("--client-procs", type=int, default=4, help="processes the mesh viewers are spread over")
+    p.add_argument("--find-mesh-limit", action="store_true", help="step the mesh viewer count up until it fails")
     a = p.parse_args()
     for n in [int(x) for x in a.clients.split(",") if x]:
         asyncio.run(run_case(a.emalive, n, a.seconds))
-    for n in [int(x) for x in a.mesh_viewers.split(",") if x]:
-        asyncio.run(run_mesh(a.emalive, n, a.seconds, a.mesh_encoding))
+    counts = [int(x) for x in a.mesh_viewers.split(",") if x]
+    if a.find_mesh_limit and counts:
+        n, best = counts[0], 0
+        while run_mesh(a.emalive, n, a.seconds, a.mesh_encoding, a.client_procs):
+            best, n = n, n + 25
+        print("mesh viewers sustained without drops: %d (the next step, %d, did not hold)" % (best, n), flush=True)
+    else:
+        for n in counts:
+            run_mesh(a.emalive, n, a.seconds, a.mesh_encoding, a.client_procs)
 
 
 if __name__ == "__main__":

@@ -48,16 +48,23 @@ std::string MeshEncoder::encodeFloat(const FrameTimes& times, const MeshFrame& m
 
 // Quantises against bounds_; false if a vertex lies outside them (or is not finite).
 bool MeshEncoder::quantise(const MeshFrame& mesh, std::vector<std::int16_t>& q) const {
+  // Every value is quantised even after one that is outside (the caller may keep q for a
+  // keyframe whose outside values are only the non-finite ones); outside values are clamped.
   q.resize(mesh.tongue_xyz.size());
+  bool all_inside = true;
   for (std::size_t i = 0; i < q.size(); ++i) {
     const int axis = static_cast<int>(i % 3);
     const double lo = bounds_[axis], hi = bounds_[3 + axis];
     const double x = mesh.tongue_xyz[i];
-    if (!(x >= lo && x <= hi)) return false;
+    if (!(x >= lo && x <= hi)) {
+      all_inside = false;
+      q[i] = x > hi ? 32767 : -32767;
+      continue;
+    }
     const double u = (x - lo) / (hi - lo);
     q[i] = static_cast<std::int16_t>(std::lround(u * kQuantSteps - 32767.0));
   }
-  return true;
+  return all_inside;
 }
 
 std::string MeshEncoder::encode(const FrameTimes& times, const MeshFrame& mesh,

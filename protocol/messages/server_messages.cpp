@@ -81,8 +81,8 @@ std::string makeAck(const std::string& id, const json& result) {
   return json{{"type", "ack"}, {"id", id}, {"ok", true}, {"result", result}}.dump();
 }
 
-std::string makeNack(const std::string& id, const std::string& error) {
-  return json{{"type", "ack"}, {"id", id}, {"ok", false}, {"error", error}}
+std::string makeNack(const std::string& id, ErrorCode code, const std::string& error) {
+  return json{{"type", "ack"}, {"id", id}, {"ok", false}, {"code", toString(code)}, {"error", error}}
       .dump(-1, ' ', false, json::error_handler_t::replace);
 }
 

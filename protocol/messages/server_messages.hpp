@@ -85,7 +85,8 @@ nlohmann::json makeStatus(const StatusInfo& status);
 nlohmann::json withClient(nlohmann::json status, const ClientStatusInfo& client);
 
 std::string makeAck(const std::string& id, const nlohmann::json& result);
-std::string makeNack(const std::string& id, const std::string& error);
+// A failed command: {"type":"ack","id":…,"ok":false,"code":"…","error":"…"}.
+std::string makeNack(const std::string& id, ErrorCode code, const std::string& error);
 std::string makeError(ErrorCode code, const std::string& message);
 std::string makePong(double t_client, double t_server);
 

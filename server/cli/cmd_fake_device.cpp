@@ -21,6 +21,7 @@
 #include "protocol/link/link_encoder.hpp"
 #include "server/cli/cli_support.hpp"
 #include "server/cli/commands.hpp"
+#include "server/daemon/sim_generator.hpp"
 #include "server/pipeline/frame_queue.hpp"
 
 namespace emalive::cli {
@@ -32,7 +33,7 @@ void onStopSignal(int) { g_stop = 1; }
 struct FakeDeviceArgs {
   std::string serial;
   bool pty = false;
-  std::string source = "synth:";
+  std::string source = "replay:builtin?loop=1";
   double corrupt = 0.0;
   double drop = 0.0;
   int stall_ms = 0;
@@ -118,9 +119,10 @@ void runFakeDevice(const FakeDeviceArgs& a) {
   if (a.stall_ms < 0) throw UsageError("--stall-ms must be >= 0");
   if (a.stall_every_s <= 0) throw UsageError("--stall-every must be > 0");
 
+  std::unique_ptr<server::BuiltinSession> builtin;
   std::unique_ptr<drivers::FrameSource> source;
   try {
-    source = drivers::openSource(a.source);
+    source = server::openSimulatedOrDeviceSource(a.source, nullptr, builtin);
   } catch (const drivers::SourceUriError& e) {
     throw UsageError(e.what());
   }
@@ -193,11 +195,17 @@ void runFakeDevice(const FakeDeviceArgs& a) {
       std::this_thread::sleep_for(std::chrono::milliseconds(a.stall_ms));
   }
   source->stop();
-  // Let the reader take the last bytes: wait until it closes (PTY) or the linger time passes.
-  if (!g_stop) {
+  // Let the reader take the last bytes - closing a PTY master discards what its slave has not
+  // read yet: wait until the reader closes (PTY) or the linger time passes. Also after SIGTERM,
+  // so that every frame counted as sent reaches a reader that is still there; a second
+  // signal ends the wait.
+  {
+    const int signals_seen = g_stop;
+    g_stop = 0;
     std::int64_t until = drivers::steadyNowNs() + static_cast<std::int64_t>(a.linger_ms) * 1'000'000;
     while (!g_stop && drivers::steadyNowNs() < until && (!a.pty || readerAttached(fd)))
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    g_stop = g_stop || signals_seen;
   }
   ::close(fd);
   sigaction(SIGINT, &old_int, nullptr);
@@ -210,12 +218,7 @@ void runFakeDevice(const FakeDeviceArgs& a) {
 
 }  // namespace
 
-// Defined in cmd_record.cpp: the core simulator as the generator of synth: sources.
-// (Belongs in commands.hpp; declared here because that header is not this command's to edit.)
-void useSimulatorForSynthSources();
-
 void addFakeDeviceCommand(CLI::App& app) {
-  useSimulatorForSynthSources();
   auto args = std::make_shared<FakeDeviceArgs>();
   CLI::App* sub = app.add_subcommand(
       "fake-device",
@@ -223,7 +226,7 @@ void addFakeDeviceCommand(CLI::App& app) {
   sub->add_option("--serial", args->serial, "write to this serial port or PTY (e.g. one end of socat)");
   sub->add_flag("--pty", args->pty,
                 "create a pseudo-terminal, print its slave path on stdout, wait for a reader");
-  sub->add_option("--source", args->source, "frame source URI: replay:FILE.amp[?speed=..&loop=1] or synth:[...]")
+  sub->add_option("--source", args->source, "frame source URI: replay:FILE.amp[?speed=..&loop=1], replay:builtin (the built-in demo session) or synth:[...]")
       ->capture_default_str();
   sub->add_option("--corrupt", args->corrupt, "probability that each byte sent is replaced by a random one");
   sub->add_option("--drop", args->drop, "probability that each byte is left out");

@@ -15,8 +15,7 @@
 #include "drivers/source_uri.hpp"
 #include "server/cli/cli_support.hpp"
 #include "server/cli/commands.hpp"
-#include "drivers/synth/synth_source.hpp"
-#include "server/core/sim/session_simulator.hpp"
+#include "server/daemon/sim_generator.hpp"
 #include "server/pipeline/recorder.hpp"
 
 namespace emalive::cli {
@@ -57,9 +56,10 @@ void runRecord(const RecordArgs& a) {
   if (a.seconds < 0) throw UsageError("--seconds must be >= 0");
   if (a.queue == 0) throw UsageError("--queue must be > 0");
   if (a.sync_ms <= 0) throw UsageError("--sync-ms must be > 0");
+  std::unique_ptr<server::BuiltinSession> builtin;
   std::unique_ptr<drivers::FrameSource> source;
   try {
-    source = drivers::openSource(a.source);
+    source = server::openSimulatedOrDeviceSource(a.source, nullptr, builtin);
   } catch (const drivers::SourceUriError& e) {
     throw UsageError(e.what());
   }
@@ -112,39 +112,7 @@ void runRecord(const RecordArgs& a) {
 
 }  // namespace
 
-// Registers the core session simulator as the generator of synth: sources (drivers never link
-// core). Used by record and fake-device; idempotent.
-void useSimulatorForSynthSources() {
-  if (drivers::synthGeneratorFactory()) return;
-  drivers::setSynthGeneratorFactory([](const drivers::SynthOptions& o) -> drivers::SynthGenerator {
-    std::optional<core::SensorLayout> layout = core::builtinLayout(o.layout);
-    if (!layout) throw drivers::SourceUriError("synth: unknown layout '" + o.layout + "'");
-    if (layout->channelCount() != protocol::kAg500Channels)
-      throw drivers::SourceUriError("synth: layout '" + o.layout + "' does not have 12 channels");
-    core::SimOptions so;
-    so.seed = o.seed;
-    so.noise_digits = o.noise * core::kAdcDigitsPerUnit;  // URI noise is in normalised units
-    so.rate_hz = o.rate_hz;
-    auto sim = std::make_shared<core::SessionSimulator>(*layout, so);
-    return [sim](protocol::AmpFrame& f) {
-      const core::SimSample& s = sim->next();
-      f.valid_mask = 0;
-      for (int c = 0; c < protocol::kAg500Channels; ++c) {
-        bool ok = true;
-        for (int t = 0; t < protocol::kAg500Transmitters; ++t) {
-          double v = s.amp[static_cast<std::size_t>(6 * c + t)];
-          f.amp[6 * c + t] = static_cast<float>(v);
-          ok = ok && std::isfinite(v);
-        }
-        if (ok) f.valid_mask |= static_cast<std::uint16_t>(1u << c);
-      }
-      return true;
-    };
-  });
-}
-
 void addRecordCommand(CLI::App& app) {
-  useSimulatorForSynthSources();
   auto args = std::make_shared<RecordArgs>();
   CLI::App* sub = app.add_subcommand(
       "record", "record a frame source to AG500 .amp sweeps (DIR/0001.amp, ...) with JSON sidecars");

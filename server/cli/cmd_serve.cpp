@@ -1,6 +1,6 @@
 // `emalive serve`: the live daemon (server/daemon), HTTP + WebSocket on one port (server/hub).
-// Without arguments: a simulated AG500 speech session (synth: source driven by the core
-// simulator), viewer on http://127.0.0.1:8080/.
+// Without arguments: the simulated device replaying the built-in demo session (replay:builtin,
+// server/daemon/builtin_session.hpp) in a loop, viewer on http://127.0.0.1:8080/.
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstdio>
@@ -90,7 +90,7 @@ void addServeCommand(CLI::App& app) {
       "run the live daemon: source -> solver -> head frame -> WebSocket/HTTP streaming (docs/protocol.md). "
       "Without arguments: a simulated session, viewer on http://127.0.0.1:8080/");
   sub->add_option("--config", args->config, "JSON configuration (config/default.json documents every key)");
-  sub->add_option("--source", args->source, "source URI: replay:FILE.amp, serial:/dev/ttyUSB0, usb:VID:PID, synth:");
+  sub->add_option("--source", args->source, "source URI: replay:FILE.amp, replay:builtin (default, the demo session), serial:/dev/ttyUSB0, usb:VID:PID, synth:");
   sub->add_option("--port", args->port, "TCP port (0: any free port)")->check(CLI::Range(0, 65535));
   sub->add_option("--bind", args->bind, "listen address (default 127.0.0.1; others need a viewer token)");
   sub->add_option("--record", args->record, "record the source into this folder from the start");

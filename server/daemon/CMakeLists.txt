@@ -1,6 +1,7 @@
 # emalive_daemon: the live pipeline of `emalive serve` (source → queue → solve/head correction
 # → hub), its configuration and the simulator glue for synth: sources.
 add_library(emalive_daemon STATIC
+  builtin_session.cpp
   daemon.cpp
   daemon_config.cpp
   rig_stage.cpp

@@ -1,6 +1,7 @@
 #include "server/daemon/daemon.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -84,8 +85,7 @@ Daemon::Daemon(DaemonConfig config, std::unique_ptr<FrameProcessor> processor)
       layout_(layoutByName(config_.layout)),
       queue_(config_.queue_frames, OverflowPolicy::DropOldest) {
   const drivers::SourceSpec spec = drivers::parseSourceUri(config_.source);
-  if (std::holds_alternative<drivers::SynthOptions>(spec)) installSimGenerator(layout_);
-  source_ = drivers::openSource(config_.source);
+  source_ = openSimulatedOrDeviceSource(config_.source, &layout_, builtin_);
   if (auto* r = std::get_if<drivers::ReplayOptions>(&spec)) speed_ = r->speed;
   if (auto* s = std::get_if<drivers::SynthOptions>(&spec)) speed_ = s->speed;
   if (auto* replay = dynamic_cast<drivers::ReplaySource*>(source_.get()))
@@ -102,6 +102,7 @@ Daemon::Daemon(DaemonConfig config, std::unique_ptr<FrameProcessor> processor)
     if (!config_.palate.empty())
       o.palate_contour_mm = core::palateFromJson(readFile(config_.palate, "pipeline.palate"), config_.palate).contour.points_mm;
     o.rig = config_.rig == "demo";
+    o.debug_delay_us = config_.debug_processing_delay_us;
     processor_ = std::make_unique<SolverProcessor>(layout_, o);
   }
   for (int c = 0; c < processor_->channels(); ++c) {
@@ -238,6 +239,7 @@ nlohmann::json Daemon::session() {
   s.rig = processor_->rigInfo();
   nlohmann::json hello = protocol::makeHello(s);
   hello["coordinates"] = config_.coordinates;
+  if (builtin_) hello["source_description"] = builtin_->description();
   return hello;
 }
 
@@ -266,8 +268,12 @@ nlohmann::json Daemon::status() {
     s.recording.frames = rec->stats().frames_written;
   }
   if (replay_duration_s_)
-    s.replay = protocol::ReplayStatusInfo{paused_.load(), speed_.load(), last_t_device_s_.load(), *replay_duration_s_};
-  return protocol::makeStatus(s);
+    // Device time runs on across loops (seq = index + loops x samples); the position is in the file.
+    s.replay = protocol::ReplayStatusInfo{paused_.load(), speed_.load(),
+                                          std::fmod(last_t_device_s_.load(), *replay_duration_s_), *replay_duration_s_};
+  nlohmann::json j = protocol::makeStatus(s);
+  if (rec && !rec->error().empty()) j["recording"]["error"] = rec->error();  // e.g. disk full, names the file
+  return j;
 }
 
 std::string Daemon::metrics() {

@@ -17,6 +17,7 @@
 #include "protocol/formats/bvh.hpp"
 #include "server/core/sim/sensor_layout.hpp"
 #include "server/daemon/daemon_config.hpp"
+#include "server/daemon/builtin_session.hpp"
 #include "server/daemon/frame_processor.hpp"
 #include "server/hub/hub.hpp"
 #include "server/pipeline/frame_queue.hpp"
@@ -69,6 +70,7 @@ class Daemon : public HubHandler, private drivers::FrameSink {
   DaemonConfig config_;
   core::SensorLayout layout_;
   std::vector<std::string> names_;
+  std::unique_ptr<BuiltinSession> builtin_;  // the file behind replay:builtin; outlives source_
   std::unique_ptr<drivers::FrameSource> source_;
   std::unique_ptr<FrameProcessor> processor_;
   std::unique_ptr<Hub> hub_;

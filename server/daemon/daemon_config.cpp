@@ -170,6 +170,7 @@ DaemonConfig parseDaemonConfig(const json& j, const std::string& file) {
   });
   top.object("pipeline", [&](ObjectReader& r) {
     r.integer("queue_frames", c.queue_frames, 2, 1 << 20);
+    r.integer("debug_processing_delay_us", c.debug_processing_delay_us, 0, 1000000);
     r.string("coordinates", c.coordinates);
     r.string("head_frame", c.head_frame);
     r.string("palate", c.palate);
@@ -224,7 +225,7 @@ json toJson(const DaemonConfig& c) {
             {"slow_client_close_s", c.slow_client_close_s},
             {"ping_interval_s", c.ping_interval_s},
             {"pong_timeout_s", c.pong_timeout_s}}},
-          {"pipeline", {{"queue_frames", c.queue_frames}, {"coordinates", c.coordinates}, {"head_frame", c.head_frame}, {"palate", c.palate}}},
+          {"pipeline", {{"queue_frames", c.queue_frames}, {"debug_processing_delay_us", c.debug_processing_delay_us}, {"coordinates", c.coordinates}, {"head_frame", c.head_frame}, {"palate", c.palate}}},
           {"solver", {{"polarity", c.polarity}}},
           {"recording", {{"dir", c.recording_dir}, {"start", c.recording_start}, {"sync_interval_ms", c.recording_sync_interval_ms}}},
           {"stream", {{"mesh_keyframe_interval", c.mesh_keyframe_interval}}},

@@ -13,7 +13,7 @@
 namespace emalive::server {
 
 struct DaemonConfig {
-  std::string source = "synth:seed=1&noise=0.0004";  // a source URI (drivers/source_uri.hpp)
+  std::string source = "replay:builtin?loop=1";  // a source URI (drivers/source_uri.hpp); builtin = the demo session
   std::string layout = "mngu0";                      // built-in sensor layout name
 
   std::string bind = "127.0.0.1";
@@ -33,7 +33,9 @@ struct DaemonConfig {
   double ping_interval_s = 5;
   double pong_timeout_s = 15;
 
-  std::size_t queue_frames = 64;
+  std::size_t queue_frames = 256;  // 1.28 s at 200 Hz: a device that stalls and then delivers its backlog at once loses nothing
+  // Testing only (fault tests): extra time each frame's processing takes, to make it fall behind.
+  int debug_processing_delay_us = 0;
   std::string coordinates = "head";  // "head" (head correction) or "autokal" (as solved)
   // HEADFRAME.json from `emalive biteplate`; "": the reference-coil rule applied to the first
   // frame in which every reference coil of the layout is solved.

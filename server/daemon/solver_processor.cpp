@@ -1,8 +1,10 @@
 #include "server/daemon/solver_processor.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <thread>
 
 namespace emalive::server {
 namespace {
@@ -53,9 +55,11 @@ SolverProcessor::SolverProcessor(const core::SensorLayout& layout, const SolverP
   summaries_.resize(static_cast<std::size_t>(solver_.channels()));
   poses_.resize(summaries_.size());
   amp_.resize(summaries_.size() * 6);
+  debug_delay_us_ = o.debug_delay_us;
 }
 
 void SolverProcessor::process(const protocol::AmpFrame& frame, ProcessedFrame& out) {
+  if (debug_delay_us_ > 0) std::this_thread::sleep_for(std::chrono::microseconds(debug_delay_us_));
   const int n = solver_.channels();
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (int c = 0; c < n; ++c)

@@ -27,6 +27,7 @@ struct SolverProcessorOptions {
   // The session's palate contour (head frame, from `emalive palate`) for the rig's topology.
   std::vector<Eigen::Vector3d> palate_contour_mm;
   bool rig = true;  // the demo rig (needs head_frame and the layout's T1, T2, T3, jaw)
+  int debug_delay_us = 0;  // testing only: sleep this long in each process() (pipeline.debug_processing_delay_us)
 };
 
 class SolverProcessor : public FrameProcessor {
@@ -51,6 +52,7 @@ class SolverProcessor : public FrameProcessor {
   std::vector<core::CoilPose> poses_;
   std::vector<float> amp_;
   std::unique_ptr<RigStage> rig_;
+  int debug_delay_us_ = 0;
 };
 
 // A PosRecord from a pose (phi/theta from the axis, degrees).

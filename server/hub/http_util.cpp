@@ -1,5 +1,6 @@
 #include "server/hub/http_util.hpp"
 
+#include <cctype>
 #include <cstring>
 
 namespace emalive::server {
@@ -108,6 +109,57 @@ bool constantTimeEquals(std::string_view a, std::string_view b) {
   for (std::size_t i = 0; i < a.size(); ++i)
     diff = diff | static_cast<unsigned char>(a[i] ^ b[i]);
   return diff == 0;
+}
+
+std::string hostName(std::string_view s) {
+  if (const auto scheme = s.find("://"); scheme != std::string_view::npos) s = s.substr(scheme + 3);
+  s = s.substr(0, s.find_first_of("/?#"));
+  std::string_view name;
+  if (!s.empty() && s[0] == '[') {
+    const auto close = s.find(']');
+    if (close == std::string_view::npos) return "";
+    name = s.substr(0, close + 1);
+    s = s.substr(close + 1);
+    if (!s.empty() && s[0] != ':') return "";
+  } else {
+    name = s.substr(0, s.find(':'));
+  }
+  std::string out;
+  for (char c : name) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u <= ' ' || u >= 0x7f) return "";
+    out += static_cast<char>(std::tolower(u));
+  }
+  return out;
+}
+
+namespace {
+
+bool isIpv4Literal(const std::string& h) {
+  int parts = 0, digits = 0;
+  for (char c : h) {
+    if (c == '.') {
+      if (digits == 0) return false;
+      ++parts;
+      digits = 0;
+    } else if (c >= '0' && c <= '9') {
+      if (++digits > 3) return false;
+    } else {
+      return false;
+    }
+  }
+  return parts == 3 && digits > 0;
+}
+
+}  // namespace
+
+bool hostAllowed(std::string_view host_header, const std::vector<std::string>& allowed_origins) {
+  const std::string host = hostName(host_header);
+  if (host.empty()) return false;
+  if (host == "localhost" || isIpv4Literal(host) || host[0] == '[') return true;
+  for (const auto& o : allowed_origins)
+    if (hostName(o) == host) return true;
+  return false;
 }
 
 }  // namespace emalive::server

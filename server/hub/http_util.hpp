@@ -5,6 +5,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace emalive::server {
 
@@ -27,5 +28,14 @@ const char* contentTypeFor(const std::filesystem::path& file);
 
 // Compares secrets in time independent of where they differ (length leaks, content does not).
 bool constantTimeEquals(std::string_view a, std::string_view b);
+
+// The host name of a Host header or an origin ("http://Name:8080" or "name:8080" → "name";
+// "[::1]:8080" → "[::1]"), lower case; empty when malformed.
+std::string hostName(std::string_view host_or_origin);
+
+// DNS-rebinding guard (docs/security.md): a request's Host must be an IP literal, "localhost",
+// or the host of one of the allowed origins. A hostile page can only reach a loopback server
+// under a DNS name it controls, so requests naming such a name are refused.
+bool hostAllowed(std::string_view host_header, const std::vector<std::string>& allowed_origins);
 
 }  // namespace emalive::server

@@ -249,6 +249,12 @@ struct Hub::Impl {
     return false;
   }
 
+  // Without a viewer token the data is open to whoever reaches the port, so a request must name
+  // the server by an IP literal, localhost or an allowed origin's host (docs/security.md).
+  bool hostOk(const ConnPtr& con) const {
+    return !options.viewer_token.empty() || hostAllowed(con->get_request_header("Host"), origins);
+  }
+
   bool onValidate(Hdl h) {
     ConnPtr con = ws.get_con_from_hdl(h);
     const auto refuse = [&](websocketpp::http::status_code::value code, const std::string& why) {
@@ -256,9 +262,11 @@ struct Hub::Impl {
       con->set_status(code);
       con->set_body(why + "\n");
       con->replace_header("Content-Type", "text/plain; charset=utf-8");
+      con->replace_header("X-Content-Type-Options", "nosniff");
       return false;
     };
     if (stopping) return refuse(websocketpp::http::status_code::service_unavailable, "shutting down");
+    if (!hostOk(con)) return refuse(websocketpp::http::status_code::forbidden, "this Host is not allowed (DNS rebinding guard)");
     if (!viewerAuthorised(con))
       return refuse(websocketpp::http::status_code::unauthorized, "a valid viewer token is required (?token=)");
     const std::string origin = con->get_request_header("Origin");
@@ -282,6 +290,7 @@ struct Hub::Impl {
       con->replace_header("Content-Type", type);
       con->replace_header("Cache-Control", "no-cache");
       con->replace_header("X-Content-Type-Options", "nosniff");
+      con->replace_header("Referrer-Policy", "no-referrer");  // tokens travel in URLs (?token=)
       const std::size_t size = body.size();
       if (head) {
         con->set_body("");
@@ -295,6 +304,7 @@ struct Hub::Impl {
       con->replace_header("Allow", "GET, HEAD");
       return reply(S::method_not_allowed, "text/plain", "only GET and HEAD are accepted\n");
     }
+    if (!hostOk(con)) return reply(S::forbidden, "text/plain", "this Host is not allowed (DNS rebinding guard)\n");
     const bool private_path = path.rfind("/api/", 0) == 0 || path == "/metrics";
     if (private_path && !viewerAuthorised(con))
       return reply(S::unauthorized, "text/plain", "a valid viewer token is required (?token=)\n");
@@ -401,7 +411,7 @@ struct Hub::Impl {
     if (!parsed.message) {
       if (!parsed.error.id.empty()) {
         counters.protocol_errors.fetch_add(1);
-        return sendText(c, nack(parsed.error.id, parsed.error.code, parsed.error.message));
+        return sendText(c, protocol::makeNack(parsed.error.id, parsed.error.code, parsed.error.message));
       }
       return sendError(c, parsed.error.code, parsed.error.message);
     }
@@ -409,11 +419,6 @@ struct Hub::Impl {
     if (auto* p = std::get_if<protocol::PingRequest>(&*parsed.message))
       return sendText(c, protocol::makePong(p->t_client, wallNowS()));
     command(c, std::get<protocol::CommandRequest>(*parsed.message));
-  }
-
-  static std::string nack(const std::string& id, protocol::ErrorCode code, const std::string& error) {
-    nlohmann::json j = {{"type", "ack"}, {"id", id}, {"ok", false}, {"code", protocol::toString(code)}, {"error", error}};
-    return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   }
 
   void subscribe(Client& c, const protocol::SubscribeRequest& s) {
@@ -440,13 +445,13 @@ struct Hub::Impl {
   void command(Client& c, const protocol::CommandRequest& cmd) {
     if (!options.control_token.empty() && !constantTimeEquals(cmd.token, options.control_token)) {
       counters.protocol_errors.fetch_add(1);
-      sendText(c, nack(cmd.id, protocol::ErrorCode::Unauthorized, "a valid control token is required"));
+      sendText(c, protocol::makeNack(cmd.id, protocol::ErrorCode::Unauthorized, "a valid control token is required"));
       if (++c.unauthorized >= kUnauthorizedLimit) close(c, kClosePolicy, "repeated unauthorised commands");
       return;
     }
     CommandOutcome out = handler.command(cmd);
     if (out.ok) sendText(c, protocol::makeAck(cmd.id, out.result));
-    else sendText(c, nack(cmd.id, out.code, out.error));
+    else sendText(c, protocol::makeNack(cmd.id, out.code, out.error));
     if (cmd.name == protocol::CommandName::RecordStart || cmd.name == protocol::CommandName::RecordStop)
       broadcastStatus();
   }

@@ -298,16 +298,77 @@ test('without WebGL: a clear message, and the 2D views still work', async () => 
   } finally { await browser.close(); }
 });
 
-test('laptop screen (1366x768) and small (1024x640) layouts keep every panel visible', async () => {
+test('layouts at 1280x720, laptop 1366x768 and 1440x900, and small 1024x640: every panel visible, nothing overflows', async () => {
   const { page } = ctx;
-  for (const [w, h] of [[1366, 768], [1024, 640], [1280, 720]]) {
+  for (const [w, h] of [[1366, 768], [1440, 900], [1024, 640], [1280, 720]]) {
+    const drawn3d = (await stats(page)).rendered3d || 0;
     await page.setViewportSize({ width: w, height: h });
-    await sleep(300);
-    const boxes = await page.evaluate(() => ['#panel-3d', '#panel-mid', '#panel-plots', '#statusbar', '#toolbar'].map((s) => {
-      const r = document.querySelector(s).getBoundingClientRect(); return { s, w: r.width, h: r.height };
-    }));
-    for (const b of boxes) assert(b.w > 100 && b.h > 20, `${b.s} is ${b.w}x${b.h} at ${w}x${h}`);
+    await sleep(400);
+    // a software rasteriser draws the 3D view a few times a second: wait for a draw after the resize
+    if (await page.evaluate(() => window.emalive.webgl())) {
+      await waitFor(page, (n) => (window.emalive.stats.rendered3d || 0) > n + 1, drawn3d, 5000, `a 3D draw at ${w}x${h}`);
+    }
+    const r = await page.evaluate(() => {
+      const box = (s) => { const b = document.querySelector(s).getBoundingClientRect(); return { s, x: b.left, y: b.top, r: b.right, b: b.bottom, w: b.width, h: b.height }; };
+      const d = document.documentElement;
+      return {
+        scrollW: d.scrollWidth, scrollH: d.scrollHeight, innerW: window.innerWidth, innerH: window.innerHeight,
+        panels: ['#panel-3d', '#panel-mid', '#panel-plots', '#statusbar', '#toolbar'].map(box),
+        // the last control of the toolbar and the status bar's key fields must be on screen
+        onScreen: ['#btn-help', '#btn-record', '#seek', '#st-conn', '#st-source', '#st-rate', '#st-latency', '#st-drops', '#st-rec'].map(box),
+        midCanvas: box('#midsagittal'),
+        chips: [...document.querySelectorAll('#st-sensors .chip')].map((e) => { const b = e.getBoundingClientRect(); return { name: e.textContent, r: b.right, b: b.bottom }; }),
+      };
+    });
+    assert(r.scrollW <= r.innerW, `page is ${r.scrollW} px wide in a ${r.innerW} px window at ${w}x${h}`);
+    if (w >= 1000) assert(r.scrollH <= r.innerH, `page is ${r.scrollH} px high in a ${r.innerH} px window at ${w}x${h}`);
+    for (const b of r.panels) assert(b.w > 100 && b.h > 20, `${b.s} is ${b.w}x${b.h} at ${w}x${h}`);
+    if (w >= 1000) {
+      for (const b of [...r.panels, ...r.onScreen]) {
+        assert(b.x >= -0.5 && b.r <= r.innerW + 0.5 && b.y >= -0.5 && b.b <= r.innerH + 0.5 && b.w > 0,
+          `${b.s} at (${b.x}, ${b.y})–(${b.r}, ${b.b}) is not inside the ${r.innerW}x${r.innerH} window`);
+      }
+      // per-sensor health: every sensor's chip is on screen
+      for (const c of r.chips) assert(c.r <= r.innerW + 0.5 && c.b <= r.innerH + 0.5, `sensor chip ${c.name} ends at (${c.r}, ${c.b}), outside the ${r.innerW}x${r.innerH} window`);
+      assert(r.midCanvas.w > 300 && r.midCanvas.h > 200, `midsagittal canvas only ${r.midCanvas.w}x${r.midCanvas.h} at ${w}x${h}`);
+    }
+    if (w !== 1024) await page.screenshot({ path: join(ARTIFACTS, `viewer-${w}x${h}.png`) });
   }
+});
+
+test('midsagittal palate and jaw are open oral contours; a live palate message is drawn', async () => {
+  const { page } = ctx;
+  if (!ctx.hello.rig) skip('the server has no rig loaded (hello.rig = null): no palate or jaw');
+  await waitFor(page, () => window.emalive.palateContour().points.length >= 8 && window.emalive.jawContour().length >= 4, null, 8000, 'palate and jaw contours');
+  const open = (pts, what, minSpanMm = 5) => {
+    const n = pts.length / 2;
+    for (let i = 1; i < n; i++) assert(pts[2 * i] < pts[2 * (i - 1)], `${what}: x must fall from anterior to posterior (point ${i}: ${pts[2 * i]} after ${pts[2 * (i - 1)]})`);
+    const span = pts[0] - pts[2 * (n - 1)];
+    assert(span > minSpanMm, `${what}: spans only ${span} mm`);
+    return span;
+  };
+  const p = await page.evaluate(() => window.emalive.palateContour());
+  assert(['measured', 'live', 'mesh'].includes(p.source), `palate source ${p.source}`);
+  if (p.source === 'live') {
+    // the server's own live estimate (once a second): finite (x, z) pairs; its shape is the server's
+    assert(p.points.length >= 4 && p.points.every(Number.isFinite), `live palate ${JSON.stringify(p.points)}`);
+  } else {
+    const span = open(p.points, `palate (${p.source})`);
+    assert(span > 20, `palate spans ${span} mm, expected the vault (> 20 mm)`);
+  }
+  open(await page.evaluate(() => window.emalive.jawContour()), 'jaw', 3);
+  // the live estimate (protocol.md: {"type":"palate","source":"live",...}) replaces a mesh cut,
+  // never a measured contour
+  const live = [[-2, 0, -1], [-10, 0, 8], [-25, 0, 14], [-45, 0, 11]];
+  const after = await page.evaluate((pts) => {
+    window.emalive.injectMessage(JSON.stringify({ type: 'palate', source: 'live', points_mm: pts, samples: 300 }));
+    return window.emalive.palateContour();
+  }, live);
+  if (p.source === 'measured') assert(after.source === 'measured', `a live palate replaced the measured one (${after.source})`);
+  else assert(after.source === 'live' && after.points.length === 8 && after.points[0] === -2 && after.points[7] === 11, `live palate: ${JSON.stringify(after)}`);
+  assert((await stats(page)).palateMessages >= 1, 'palate message counted');
+  await sleep(300);
+  await page.locator('#panel-mid').screenshot({ path: join(ARTIFACTS, 'viewer-midsagittal-live-palate.png') });
 });
 
 // ------------------------------------------------------------------ runner

@@ -3,14 +3,14 @@ emalive_add_test(server_messages_test SOURCES messages_test.cpp LIBS emalive_pro
 emalive_add_test(server_daemon_config_test SOURCES daemon_config_test.cpp LIBS emalive_daemon)
 emalive_add_test(server_solver_processor_test SOURCES solver_processor_test.cpp LIBS emalive_daemon)
 find_package(websocketpp REQUIRED)
-emalive_add_test(server_hub_test SOURCES hub_test.cpp LIBS emalive_hub websocketpp::websocketpp emalive_asio)
+emalive_add_test(server_hub_test SOURCES hub_test.cpp LIBS emalive_hub websocketpp::websocketpp emalive_asio LABELS threaded)
 
 # The Python example against a live `emalive serve` (Debian's python3-websockets).
 if(EXISTS /usr/bin/python3)
   add_test(NAME server.python_example_against_serve
            COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/serve_python_example.sh
                    $<TARGET_FILE:emalive> ${PROJECT_SOURCE_DIR}/examples/coils_client.py)
-  set_tests_properties(server.python_example_against_serve PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+  set_tests_properties(server.python_example_against_serve PROPERTIES LABELS threaded TIMEOUT 120 SKIP_RETURN_CODE 77)
 endif()
 
 # The fake device over a PTY (with stalls) -> serve -> the Python client; recording complete.
@@ -19,7 +19,7 @@ if(EXISTS /usr/bin/python3)
            COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/serve_fake_device.sh
                    $<TARGET_FILE:emalive> ${PROJECT_SOURCE_DIR}/examples/coils_client.py
                    "synth:seed=3&noise=0.0004")
-  set_tests_properties(server.fake_device_pty_to_serve PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+  set_tests_properties(server.fake_device_pty_to_serve PROPERTIES LABELS threaded TIMEOUT 120 SKIP_RETURN_CODE 77)
 endif()
 
 # Same file through `emalive serve` (autokal) and `emalive solve`: equal coil poses.
@@ -28,7 +28,7 @@ if(EXISTS /usr/bin/python3)
            COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/serve_equals_solve.sh
                    $<TARGET_FILE:emalive> ${PROJECT_SOURCE_DIR}/examples/coils_client.py
                    ${EMALIVE_SHARED_DATA_DIR}/ag500-tapadm-demo/0001.amp)
-  set_tests_properties(server.serve_poses_equal_solve PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+  set_tests_properties(server.serve_poses_equal_solve PROPERTIES LABELS threaded TIMEOUT 120 SKIP_RETURN_CODE 77)
 endif()
 
 # A bite-plate head frame and a measured palate (biteplate, palate) configured into serve: the
@@ -36,5 +36,14 @@ endif()
 if(EXISTS /usr/bin/python3)
   add_test(NAME server.serve_head_frame_and_palate
            COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/serve_head_frame_palate.sh $<TARGET_FILE:emalive>)
-  set_tests_properties(server.serve_head_frame_and_palate PROPERTIES TIMEOUT 120)
+  set_tests_properties(server.serve_head_frame_and_palate PROPERTIES LABELS threaded TIMEOUT 120)
+endif()
+
+# Faulty clients (never reading, resetting mid-frame, 400 connecting and leaving, garbage and
+# oversized messages) and a device that stalls, all at once, against `emalive serve` fed by the
+# fake device over a PTY: a well-behaved client keeps every frame and the recording is complete.
+if(EXISTS /usr/bin/python3)
+  add_test(NAME server.client_faults_and_device_stalls
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/serve_client_faults.py $<TARGET_FILE:emalive> --seconds 12)
+  set_tests_properties(server.client_faults_and_device_stalls PROPERTIES LABELS threaded TIMEOUT 180 SKIP_RETURN_CODE 77)
 endif()

@@ -1,6 +1,6 @@
 // Encoder for protocol v1 binary messages, written from docs/protocol.md for the mock server,
-// the unit-test fixtures and the benchmark. (The real encoders are the server's, in C++; the
-// lead replaces the fixtures with frames they produce.) Node only (uses Buffer-free DataView).
+// the malformed-input unit tests and the benchmark. The real encoders are the server's, in C++;
+// the decoders are checked against their output in test/stream_fixtures.test.js.
 
 export const HEADER_BYTES = 48;
 

@@ -2,7 +2,7 @@
 // not events: every message is decoded on arrival into preallocated arrays (the mesh decoder's
 // array is the tongue's GPU buffer source), and the newest state is drawn once per animation
 // frame. window.emalive exposes stats and probes for tests (docs/viewer.md).
-import { classify, checkHello, subscribeMessage, pingMessage, commandMessage, parseMeshTopology } from './protocol/messages.js';
+import { classify, checkHello, parseStatus, parsePalateMessage, subscribeMessage, pingMessage, commandMessage, parseMeshTopology } from './protocol/messages.js';
 import { CoilFrame, decodeCoils, decodeCoilsJson, STATUS_NAMES } from './protocol/coils_decoder.js';
 import { MeshDecoder } from './protocol/mesh_decoder.js';
 import { BvhStream } from './protocol/bvh.js';
@@ -23,7 +23,7 @@ export class App {
     this.wsUrl = wsUrl; this.httpBase = httpBase; this.viewerToken = viewerToken; this.options = options;
     this.stats = { frames: 0, lastSeq: -1, dropped: 0, decodeMs: 0, latencyMs: NaN, fps: 0,
       rxFps: 0, meshFrames: 0, bvhFrames: 0, rendered: 0, superseded: 0, serverSkipped: 0, discontinuities: 0,
-      decodeErrors: 0, render3dMs: 0, clockOffsetMs: NaN, rttMs: NaN, reconnects: 0, connection: 'idle' };
+      decodeErrors: 0, palateMessages: 0, render3dMs: 0, clockOffsetMs: NaN, rttMs: NaN, reconnects: 0, connection: 'idle' };
     this.coils = new CoilFrame(16);
     this.mesh = new MeshDecoder(0);
     this.bvh = new BvhStream();
@@ -34,7 +34,7 @@ export class App {
     this.pending = new Map(); this.cmdId = 0;
     this.controlToken = sessionStorage.getItem('emalive.controlToken') || '';
 
-    this.mid = new Midsagittal(document.getElementById('midsagittal'));
+    this.mid = new Midsagittal(document.getElementById('midsagittal'), document.getElementById('mid-legend'));
     this.plots = new Plots(document.getElementById('plots'), document.getElementById('readout'));
     this.statusBar = new StatusBar(this);
     this.controls = new Controls(this);
@@ -67,7 +67,8 @@ export class App {
       const msg = m.msg;
       switch (msg.type) {
         case 'hello': return this.onHello(msg);
-        case 'status': this.status = msg; this.stats.serverSkipped = msg.client?.skipped ?? this.stats.serverSkipped; this.statusBar.dirty = true; this.controls.fromStatus(msg); return;
+        case 'status': this.status = msg; this.statusInfo = parseStatus(msg); this.stats.serverSkipped = this.statusInfo.clientSkipped; this.statusBar.dirty = true; this.controls.fromStatus(msg); return;
+        case 'palate': { const p = parsePalateMessage(msg); this.livePalate = p; this.stats.palateMessages++; this.mid.setLivePalate(p.contour); return; }
         case 'coils': { const t0 = performance.now(); decodeCoilsJson(msg, this.coils); this.afterCoils(performance.now() - t0); return; }
         case 'pong': this.clock.addSample(msg.t_client, msg.t_server, nowS()); this.stats.clockOffsetMs = this.clock.offset * 1000; this.stats.rttMs = this.clock.rtt * 1000; return;
         case 'ack': return this.onAck(msg);
@@ -117,8 +118,10 @@ export class App {
     this.hello = checkHello(msg);
     if (this.hadSession) this.stats.reconnects++; // sessions after the first one
     this.hadSession = true;
+    if (/^connection closed/.test(this.statusBar.el.msg.textContent)) this.statusBar.message(''); // reconnected
     this.connection.helloReceived();
     this.seq.reset(); this.lastDisc = 0; this.clock.reset();
+    this.livePalate = null; this.mid.setLivePalate(null);
     this.info = classifySensors(this.hello.sensors, this.hello.referenceSensors);
     this.history = new CoilHistory(this.info.length, Math.ceil(HISTORY_S * this.subscribedRate() * 1.2) + 16);
     const keep = (this.plotSelection || []).filter((i) => i < this.info.length);
@@ -127,7 +130,7 @@ export class App {
     this.mid.setSensors(this.info);
     this.scene?.setSensors(this.info);
     this.statusBar.dirty = true;
-    const streams = ['coils', 'status', 'bvh', 'mesh'].filter((s) => this.hello.streams.includes(s) && (s !== 'mesh' || this.hello.rig));
+    const streams = ['coils', 'status', 'bvh', 'mesh', 'palate'].filter((s) => this.hello.streams.includes(s) && (s !== 'mesh' || this.hello.rig));
     this.connection.send(subscribeMessage({ streams, format: this.options.format, rate: this.subscribedRate(), meshEncoding: this.options.meshEncoding }));
     this.startPings();
     if (this.hello.rig) await this.loadTopology(this.hello.rig);
@@ -165,7 +168,7 @@ export class App {
     const now = performance.now();
     if (now - (this.lastResubscribe || -Infinity) < 1000) return;
     this.lastResubscribe = now;
-    const streams = ['coils', 'status', 'bvh', 'mesh'].filter((s) => this.hello.streams.includes(s) && (s !== 'mesh' || this.hello.rig));
+    const streams = ['coils', 'status', 'bvh', 'mesh', 'palate'].filter((s) => this.hello.streams.includes(s) && (s !== 'mesh' || this.hello.rig));
     this.connection.send(subscribeMessage({ streams, format: this.options.format, rate: this.subscribedRate(), meshEncoding: this.options.meshEncoding }));
   }
 
@@ -283,6 +286,9 @@ export class App {
       bvhPose: () => (app.bvh.pose ? { names: app.bvh.header.joints.map((j) => j.name), pos: Array.from(app.bvh.pose.pos), axis: Array.from(app.bvh.pose.axis) } : null),
       targetDistance: () => ({ ...app.mid.distance }),
       midsagittalSegments: () => app.mid.tongueN,
+      palateContour: () => ({ source: app.mid.palateSource, points: app.mid.palateLine ? Array.from(app.mid.palateLine) : [] }),
+      jawContour: () => (app.mid.jawLine ? Array.from(app.mid.jawLine) : []),
+      injectMessage: (text) => app.onMessage(text),
       webgl: () => Boolean(app.scene),
       command: (name, args) => app.command(name, args),
     };

@@ -152,7 +152,7 @@ test('parseMeshTopology accepts flat or nested arrays and rejects bad indices', 
     jaw: { vertices: [0, 0, 0, 1, 0, 0, 0, 0, 1], triangles: [0, 1, 2] }, palate_contour: [[-10, 0, 12], [0, 0, 2]] });
   assert.equal(t.tongue.vertexCount, 3);
   assert.deepEqual(Array.from(t.jaw.triangles), [0, 1, 2]);
-  assert.deepEqual(Array.from(t.palateContour), [-10, 12, 0, 2]);
+  assert.deepEqual(Array.from(t.palateContour), [0, 2, -10, 12]); // (x, z) pairs, anterior (larger x) first
   assert.equal(t.palate, null);
   assert.throws(() => parseMeshTopology({ tongue: { vertices: [0, 0, 0], triangles: [0, 0, 1] } }), /triangles\[2\]' = 1 is not below the vertex count 1/);
   assert.throws(() => parseMeshTopology({ jaw: {} }), /'tongue' is missing/);

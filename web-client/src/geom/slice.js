@@ -56,3 +56,45 @@ export function pointSegmentDistanceSq(px, pz, x0, z0, x1, z1) {
   const ex = x0 + t * dx - px, ez = z0 + t * dz - pz;
   return ex * ex + ez * ez;
 }
+
+// One boundary of a mesh cut as an open polyline: the cut's segments (`segs`, `n`, as from
+// sliceMesh) sampled every `stepMm` along x, keeping per sample the lowest (side = -1) or highest
+// (side = +1) crossing. For the maxilla, side -1 is the oral boundary (lingual side of the upper
+// incisors, the vault); for the mandible, side +1 is the lingual side of the lower incisors and
+// the floor. The polyline runs anterior (large x) to posterior and starts at the incisal tip:
+// the extreme sample (lowest for -1, highest for +1) in the anterior half; what lies anterior of
+// the tip is the labial face, not part of the oral contour. Returns a Float32Array of (x, z)
+// pairs (empty when n = 0). Gaps in x wider than 3 steps (nothing cut there) end the polyline.
+export function cutBoundary(segs, n, side, stepMm = 0.5) {
+  if (n === 0) return new Float32Array(0);
+  let x0 = Infinity, x1 = -Infinity;
+  for (let i = 0; i < n * 4; i += 2) { if (segs[i] < x0) x0 = segs[i]; if (segs[i] > x1) x1 = segs[i]; }
+  const m = Math.max(2, Math.floor((x1 - x0) / stepMm) + 1);
+  const z = new Float64Array(m).fill(NaN);
+  for (let i = 0; i < n * 4; i += 4) {
+    let ax = segs[i], az = segs[i + 1], bx = segs[i + 2], bz = segs[i + 3];
+    if (ax > bx) { [ax, bx] = [bx, ax]; [az, bz] = [bz, az]; }
+    const k0 = Math.ceil((ax - x0) / stepMm - 1e-9), k1 = Math.floor((bx - x0) / stepMm + 1e-9);
+    for (let k = Math.max(0, k0); k <= Math.min(m - 1, k1); k++) {
+      const x = x0 + k * stepMm;
+      // a vertical segment (both ends at this x) contributes its extreme end
+      const zz = bx > ax ? az + ((x - ax) / (bx - ax)) * (bz - az) : (side < 0 ? Math.min(az, bz) : Math.max(az, bz));
+      if (Number.isNaN(z[k]) || (side < 0 ? zz < z[k] : zz > z[k])) z[k] = zz;
+    }
+  }
+  // the incisal tip: the extreme sample of the anterior half
+  let tip = -1;
+  for (let k = m - 1; k >= Math.floor(m / 2); k--) {
+    if (Number.isNaN(z[k])) continue;
+    if (tip < 0 || (side < 0 ? z[k] < z[tip] : z[k] > z[tip])) tip = k;
+  }
+  if (tip < 0) tip = m - 1;
+  const out = [];
+  let gap = 0;
+  for (let k = tip; k >= 0; k--) {
+    if (Number.isNaN(z[k])) { if (++gap > 3 && out.length) break; continue; }
+    gap = 0;
+    out.push(x0 + k * stepMm, z[k]);
+  }
+  return Float32Array.from(out);
+}

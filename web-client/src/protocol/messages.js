@@ -41,6 +41,51 @@ export function checkHello(msg) {
   };
 }
 
+// Normalises a `status` message (docs/protocol.md "status") into the fields the status bar and
+// the controls use. Missing parts (older servers, live sources) become null / 0 / ''.
+export function parseStatus(msg) {
+  const o = (v) => (v && typeof v === 'object' ? v : {});
+  const n = (v, d = 0) => (typeof v === 'number' ? v : d);
+  const src = o(msg.source), ctr = o(src.counters), pipe = o(msg.pipeline), lat = o(msg.latency_ms);
+  const rec = o(msg.recording), cl = o(msg.client);
+  const rp = msg.replay && typeof msg.replay === 'object' ? msg.replay : null;
+  return {
+    tSent: n(msg.t_sent, NaN),
+    sourceState: String(src.state ?? ''), sourceReason: String(src.reason ?? ''), sourceKind: String(src.kind ?? ''),
+    sourceFrames: n(ctr.frames), gaps: n(ctr.gaps), crcErrors: n(ctr.crc_errors), resyncs: n(ctr.resyncs), reconnects: n(ctr.reconnects),
+    pipelineFrames: n(pipe.frames), queueDrops: n(pipe.queue_drops), solverFailures: n(pipe.solver_failures),
+    processingP50Ms: n(lat.processing_p50, NaN), processingP99Ms: n(lat.processing_p99, NaN),
+    recording: { active: Boolean(rec.active), dir: String(rec.dir ?? ''), sweep: String(rec.sweep ?? ''), frames: n(rec.frames) },
+    replay: rp ? { paused: Boolean(rp.paused), speed: n(rp.speed, 1), positionS: n(rp.position_s), durationS: n(rp.duration_s) } : null,
+    clientSent: n(cl.sent), clientSkipped: n(cl.skipped), clientRate: n(cl.rate, NaN),
+  };
+}
+
+// The live palate estimate, `{"type":"palate","source":"live","points_mm":[[x,y,z],...],
+// "samples":N}` (sent at most once a second to subscribed clients): the midsagittal (x, z)
+// pairs anterior to posterior as a Float32Array, or a ProtocolError when the shape is wrong.
+export function parsePalateMessage(msg) {
+  const pts = msg.points_mm;
+  if (!Array.isArray(pts)) throw new ProtocolError("'points_mm' must be an array of [x, y, z]", { what: 'palate' });
+  const xz = new Float32Array(pts.length * 2);
+  pts.forEach((p, i) => {
+    if (!Array.isArray(p) || p.length !== 3 || !p.every((v) => typeof v === 'number' && Number.isFinite(v))) {
+      throw new ProtocolError(`'points_mm[${i}]' must be [x, y, z] of finite numbers`, { what: 'palate' });
+    }
+    xz[2 * i] = p[0]; xz[2 * i + 1] = p[2];
+  });
+  return { source: String(msg.source ?? 'live'), samples: typeof msg.samples === 'number' ? msg.samples : 0, contour: orderAnteriorFirst(xz) };
+}
+
+// Contours are drawn anterior (large x) to posterior; a reversed list is flipped.
+function orderAnteriorFirst(xz) {
+  const n = xz.length / 2;
+  if (n < 2 || xz[0] >= xz[2 * (n - 1)]) return xz;
+  const out = new Float32Array(xz.length);
+  for (let i = 0; i < n; i++) { out[2 * i] = xz[2 * (n - 1 - i)]; out[2 * i + 1] = xz[2 * (n - 1 - i) + 1]; }
+  return out;
+}
+
 export function subscribeMessage({ streams, format = 'binary', rate, meshEncoding = 'float32' }) {
   const m = { type: 'subscribe', streams, format };
   if (rate) m.rate = rate;
@@ -81,6 +126,7 @@ export function parseMeshTopology(json) {
     const c = json.palate_contour;
     if (Array.isArray(c[0])) contour = Float32Array.from(c.flatMap((p) => (p.length >= 3 ? [p[0], p[2]] : [p[0], p[1]])));
     else contour = Float32Array.from(c);
+    contour = orderAnteriorFirst(contour);
   }
   return { tongue: part('tongue', true), jaw: part('jaw', false), palate: part('palate', false), palateContour: contour };
 }

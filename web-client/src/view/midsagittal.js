@@ -1,17 +1,24 @@
 // The midsagittal 2D view (y = 0, anterior to the right, up is up): tongue contour cut from the
 // deformed mesh, palate contour, jaw cut, lips, coils (projected, with their axis), an optional
 // target contour and the distance to it. Canvas 2D: works without WebGL.
-import { sliceMesh, contourDistance } from '../geom/slice.js';
+//
+// The palate is an open upper contour, from the first of: /api/mesh's measured palate_contour,
+// the server's live `palate` estimate, the oral boundary of the maxilla mesh's cut (the lingual
+// side of the upper incisors and the vault; the cut itself is a closed loop through the nasal
+// side). The jaw likewise shows the upper (oral) boundary of the mandible's cut.
+import { sliceMesh, contourDistance, cutBoundary } from '../geom/slice.js';
 import { applyJaw } from '../protocol/mesh_decoder.js';
 
 export class Midsagittal {
-  constructor(canvas) {
-    this.canvas = canvas;
+  constructor(canvas, legendEl = null) {
+    this.canvas = canvas; this.legendEl = legendEl; this.legendKey = null;
     this.ctx = canvas.getContext('2d');
     this.view = { x0: -100, x1: 40, z0: -55, z1: 40 }; // mm, refit from the topology
     this.tongueSegs = new Float32Array(0); this.tongueN = 0;
     this.jawSegs = new Float32Array(0); this.jawN = 0;
-    this.palateSegs = null; this.palateN = 0; this.palateLine = null;
+    this.palateLine = null; this.palateSource = ''; // (x, z) pairs anterior → posterior
+    this.measuredPalate = null; this.livePalate = null; this.meshPalate = null;
+    this.jawLine = null;
     this.target = null; this.targetN = 0;
     this.distance = { meanMm: NaN, maxMm: NaN };
     this.dirty = true;
@@ -29,14 +36,17 @@ export class Midsagittal {
 
   setTopology(topo) {
     this.topo = topo;
-    if (!topo) { this.tongueN = this.jawN = this.palateN = 0; this.palateLine = null; return; }
+    if (!topo) { this.tongueN = this.jawN = 0; this.jawLine = null; this.measuredPalate = this.meshPalate = null; this.choosePalate(); return; }
     this.tongueSegs = new Float32Array((topo.tongue.triangles.length / 3) * 4);
     if (topo.jaw) { this.jawSegs = new Float32Array((topo.jaw.triangles.length / 3) * 4); this.jawWork = new Float32Array(topo.jaw.vertices.length); }
-    this.palateLine = topo.palateContour;
-    if (!this.palateLine && topo.palate) {
-      this.palateSegs = new Float32Array((topo.palate.triangles.length / 3) * 4);
-      this.palateN = sliceMesh(topo.palate.vertices, topo.palate.triangles, this.palateSegs);
+    this.measuredPalate = topo.palateContour && topo.palateContour.length >= 4 ? topo.palateContour : null;
+    this.meshPalate = null;
+    if (topo.palate) {
+      const segs = new Float32Array((topo.palate.triangles.length / 3) * 4);
+      const n = sliceMesh(topo.palate.vertices, topo.palate.triangles, segs);
+      if (n) this.meshPalate = cutBoundary(segs, n, -1);
     }
+    this.choosePalate();
     // fit the view around every part, with margins for lips and labels
     let x0 = Infinity, x1 = -Infinity, z0 = Infinity, z1 = -Infinity;
     for (const part of [topo.tongue, topo.jaw, topo.palate]) {
@@ -50,6 +60,15 @@ export class Midsagittal {
 
   setSensors(info) { this.sensors = info; this.dirty = true; }
 
+  // The live palate estimate (a `palate` message); null forgets it (e.g. a new session).
+  setLivePalate(contour) { this.livePalate = contour && contour.length >= 4 ? contour : null; this.choosePalate(); }
+
+  choosePalate() {
+    const [line, source] = this.measuredPalate ? [this.measuredPalate, 'measured']
+      : this.livePalate ? [this.livePalate, 'live'] : this.meshPalate ? [this.meshPalate, 'mesh'] : [null, ''];
+    this.palateLine = line; this.palateSource = source; this.dirty = true;
+  }
+
   update(tonguePositions, jaw) {
     if (!this.topo) return;
     if (tonguePositions && tonguePositions.length === this.topo.tongue.vertices.length) {
@@ -58,6 +77,7 @@ export class Midsagittal {
     if (this.topo.jaw && jaw) {
       applyJaw(jaw, this.topo.jaw.vertices, this.jawWork);
       this.jawN = sliceMesh(this.jawWork, this.topo.jaw.triangles, this.jawSegs);
+      this.jawLine = cutBoundary(this.jawSegs, this.jawN, +1);
     }
     if (this.target) this.distance = contourDistance(this.tongueSegs, this.tongueN, this.target, this.targetN);
     this.dirty = true;
@@ -86,8 +106,18 @@ export class Midsagittal {
     for (let z = Math.ceil(v.z0 / 10) * 10; z <= v.z1; z += 10) { ctx.moveTo(0, Z(z)); ctx.lineTo(W, Z(z)); }
     ctx.stroke();
     ctx.strokeStyle = '#2c3948'; ctx.beginPath(); ctx.moveTo(X(0), 0); ctx.lineTo(X(0), H); ctx.moveTo(0, Z(0)); ctx.lineTo(W, Z(0)); ctx.stroke();
-    ctx.fillStyle = '#7d8896'; ctx.font = '11px system-ui, sans-serif';
-    ctx.fillRect(12, H - 14, 10 * s, 2); ctx.fillText('10 mm', 12, H - 18);
+    // axis labels in mm: ticks every 10 mm (20 mm when the view is small), along the bottom and left
+    ctx.font = '10px system-ui, sans-serif'; ctx.fillStyle = '#6b7684';
+    const every = s * 10 < 28 ? 20 : 10;
+    ctx.textAlign = 'center'; ctx.textBaseline = 'bottom';
+    for (let x = Math.ceil(v.x0 / every) * every; x <= v.x1; x += every) if (X(x) > 34 && X(x) < W - 12) ctx.fillText(String(x), X(x), H - 3);
+    ctx.textAlign = 'left'; ctx.textBaseline = 'middle';
+    for (let z = Math.ceil(v.z0 / every) * every; z <= v.z1; z += every) if (Z(z) > 12 && Z(z) < H - 30) ctx.fillText(String(z), 3, Z(z));
+    ctx.textBaseline = 'alphabetic'; ctx.fillStyle = '#8a95a3';
+    ctx.textAlign = 'right'; ctx.fillText('x mm (anterior →)', W - 6, H - 16);
+    ctx.textAlign = 'left'; ctx.fillText('z mm ↑', 3, 11);
+    ctx.fillStyle = '#7d8896'; ctx.fillRect(34, H - 26, 10 * s, 2); ctx.fillText('10 mm', 34 + 10 * s + 5, H - 22);
+    ctx.font = '11px system-ui, sans-serif';
 
     const segs = (a, n, color, width, dash) => {
       if (!n) return;
@@ -96,14 +126,14 @@ export class Midsagittal {
       for (let i = 0; i < n * 4; i += 4) { ctx.moveTo(X(a[i]), Z(a[i + 1])); ctx.lineTo(X(a[i + 2]), Z(a[i + 3])); }
       ctx.stroke(); ctx.setLineDash([]);
     };
-    // palate
-    if (this.palateLine) {
-      const p = this.palateLine;
-      ctx.strokeStyle = '#aab4c0'; ctx.lineWidth = 2; ctx.beginPath();
+    const polyline = (p, color, width) => {
+      if (!p || p.length < 4) return;
+      ctx.strokeStyle = color; ctx.lineWidth = width; ctx.lineCap = 'round'; ctx.lineJoin = 'round'; ctx.beginPath();
       for (let i = 0; i < p.length; i += 2) (i ? ctx.lineTo(X(p[i]), Z(p[i + 1])) : ctx.moveTo(X(p[i]), Z(p[i + 1])));
       ctx.stroke();
-    } else segs(this.palateSegs, this.palateN, '#aab4c0', 2);
-    segs(this.jawSegs, this.jawN, '#d8cfbd', 1.6);
+    };
+    polyline(this.palateLine, '#aab4c0', 2.2);
+    polyline(this.jawLine, '#d8cfbd', 1.8);
     if (this.target) segs(this.target, this.targetN, '#4aa3ff', 1.6, [5, 4]);
     segs(this.tongueSegs, this.tongueN, '#ef7b86', 2.4);
 
@@ -117,6 +147,7 @@ export class Midsagittal {
         ctx.beginPath(); ctx.ellipse(X(x - 3), Z(z + (si.upper ? 2 : -2)), 7 * s, 4 * s, 0, 0, Math.PI * 2); ctx.fill(); ctx.stroke();
       }
       // coils: projected position, axis tick, name
+      const placed = [];
       for (const si of this.sensors) {
         const i = si.index;
         if (i >= coils.count || si.group === 'unused') continue;
@@ -129,22 +160,28 @@ export class Midsagittal {
         ctx.fillStyle = si.group === 'reference' ? '#0f141a' : si.color;
         ctx.beginPath(); ctx.arc(px, pz, si.group === 'reference' ? 3 : 4, 0, Math.PI * 2); ctx.fill(); ctx.stroke();
         ctx.fillStyle = si.group === 'reference' ? '#7d8896' : '#d3dae3';
-        ctx.fillText(si.name, px + 6, pz - 6);
+        // coils that project onto nearly the same point (left and right ear references) would
+        // print their names on top of each other: move a label down until it is free
+        const lw = ctx.measureText(si.name).width;
+        let ly = pz - 6;
+        for (let k = 0; k < 4 && placed.some((b) => px + 6 < b.x1 && px + 6 + lw > b.x0 && ly - 10 < b.y1 && ly > b.y0); k++) ly += 12;
+        placed.push({ x0: px + 6, x1: px + 6 + lw, y0: ly - 10, y1: ly });
+        ctx.fillText(si.name, px + 6, ly);
       }
     }
     // legend
     const items = [];
     if (this.tongueN) items.push(['tongue', '#ef7b86', []]);
-    if (this.palateLine || this.palateN) items.push(['palate', '#aab4c0', []]);
-    if (this.jawN) items.push(['jaw', '#d8cfbd', []]);
+    if (this.palateLine) items.push([`palate (${this.palateSource})`, '#aab4c0', []]);
+    if (this.jawLine && this.jawLine.length >= 4) items.push(['jaw', '#d8cfbd', []]);
     if (this.target) items.push(['target', '#4aa3ff', [5, 4]]);
-    ctx.font = '11px system-ui, sans-serif';
-    items.forEach(([name, color, dash], k) => {
-      const y = 14 + 15 * k;
-      ctx.strokeStyle = color; ctx.lineWidth = 2; ctx.setLineDash(dash);
-      ctx.beginPath(); ctx.moveTo(W - 78, y); ctx.lineTo(W - 58, y); ctx.stroke(); ctx.setLineDash([]);
-      ctx.fillStyle = '#9aa4b1'; ctx.fillText(name, W - 52, y + 4);
-    });
+    // the legend lives in the panel title (HTML), where it hides no coil
+    const key = items.map((i) => i[0]).join('|');
+    if (this.legendEl && key !== this.legendKey) {
+      this.legendKey = key;
+      this.legendEl.innerHTML = items.map(([name, color, dash]) =>
+        `<span class="key"><i style="border-top: 2px ${dash.length ? 'dashed' : 'solid'} ${color}"></i>${name}</span>`).join('');
+    }
     this.dirty = false;
   }
 }

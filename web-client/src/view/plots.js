@@ -37,8 +37,8 @@ export class Plots {
         width: 300, height: 100, title: undefined, legend: { show: false }, cursor: { show: false },
         scales: { x: { time: false } },
         axes: [
-          { stroke: '#7d8896', grid: { stroke: '#1e2731', width: 1 }, ticks: { stroke: '#273140' }, space: 80, values: (u, v) => v.map((x) => `${x.toFixed(x % 1 ? 1 : 0)} s`), size: 22, font: '10.5px system-ui' },
-          { stroke: '#7d8896', grid: { stroke: '#1e2731', width: 1 }, ticks: { stroke: '#273140' }, size: 46, space: 18, font: '10.5px system-ui', label: `${title} (${unit})`, labelSize: 14, labelFont: '10.5px system-ui' },
+          { stroke: '#7d8896', grid: { stroke: '#1e2731', width: 1 }, ticks: { stroke: '#273140', size: 4 }, gap: 3, space: 80, values: (u, v) => v.map((x) => `${x.toFixed(x % 1 ? 1 : 0)} s`), size: 24, font: '10.5px system-ui' },
+          { stroke: '#7d8896', grid: { stroke: '#1e2731', width: 1 }, ticks: { stroke: '#273140' }, size: 46, space: 14, font: '10.5px system-ui', label: `${title} (${unit})`, labelSize: 14, labelFont: '10.5px system-ui' },
         ],
         series: [{}, ...this.selected.map((i) => ({ label: this.info[i].name, stroke: this.info[i].color, width: 1.5, spanGaps: false }))],
       };

@@ -71,7 +71,7 @@ export class Scene3D {
   }
 
   setPreset(name) {
-    const c = this.center, d = 230;
+    const c = this.center, d = this.viewDistance || 230;
     const dir = { front: [1, 0, 0.08], side: [0, -1, 0.05], top: [-0.02, 0, 1], oblique: [0.55, -0.8, 0.45] }[name] || [0.55, -0.8, 0.45];
     const v = new THREE.Vector3(...dir).normalize().multiplyScalar(d);
     this.camera.position.copy(c).add(v);
@@ -113,16 +113,26 @@ export class Scene3D {
       this.scene.add(this.palate);
       this.setPalateSeeThrough(this.palateSeeThrough);
     }
-    // frame the camera on the tongue
+    // frame the camera on the tongue, far enough back to see the jaw and palate whole
     g.computeBoundingBox();
     g.boundingBox.getCenter(this.center);
     this.center.y = 0;
+    const all = g.boundingBox.clone();
+    for (const o of [this.jaw, this.palate]) if (o) { o.geometry.computeBoundingBox(); all.union(o.geometry.boundingBox); }
+    const sphere = all.getBoundingSphere(new THREE.Sphere());
+    const radius = sphere.radius;
+    this.center.set((this.center.x + sphere.center.x) / 2, 0, (this.center.z + sphere.center.z) / 2); // between tongue and whole
+    const halfFov = THREE.MathUtils.degToRad(this.camera.fov / 2);
+    const tanHalf = Math.tan(halfFov) * Math.min(1, this.camera.aspect); // the narrower of the two fields of view
+    this.viewDistance = Math.max(150, Math.min(600, 1.3 * radius / tanHalf)); // 1.3: perspective enlarges the near side
     this.setPreset('oblique');
     this.dirty = true;
   }
 
   setSensors(info) {
-    for (const m of this.markers) this.scene.remove(m);
+    // CSS2DRenderer keeps a label's element when only its parent group leaves the scene: drop
+    // them here, or every new session (reconnect) would add a second set of labels.
+    for (const m of this.markers) { this.scene.remove(m); m.userData.label?.element.remove(); }
     for (const t of this.trails) { this.scene.remove(t.line); t.line.geometry.dispose(); }
     this.markers = []; this.trails = []; this.framedOnCoils = false;
     const cone = new THREE.ConeGeometry(1.1, 4.5, 14); cone.translate(0, 2.25, 0);
@@ -136,7 +146,7 @@ export class Scene3D {
       g.userData.arrow = arrow;
       g.visible = false;
       const el = document.createElement('div'); el.className = 'label3d'; el.textContent = s.name; el.style.color = s.color;
-      const label = new CSS2DObject(el); g.add(label);
+      const label = new CSS2DObject(el); g.add(label); g.userData.label = label;
       this.scene.add(g); this.markers.push(g);
       const tg = new THREE.BufferGeometry();
       const pos = new Float32Array(TRAIL * 3), col = new Float32Array(TRAIL * 3);
