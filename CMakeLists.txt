@@ -10,12 +10,18 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(EMALIVE_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+# EMALIVE_SANITIZE: OFF; ON (= address): AddressSanitizer + UndefinedBehaviorSanitizer; thread:
+# ThreadSanitizer (clang; the test command builds only the threaded tests with it, ctest -L threaded).
+set(EMALIVE_SANITIZE OFF CACHE STRING "OFF, ON/address (ASan + UBSan) or thread (TSan)")
+set_property(CACHE EMALIVE_SANITIZE PROPERTY STRINGS OFF ON address thread)
 option(EMALIVE_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
 option(EMALIVE_BENCH "Build the benchmarks" ON)
 
 add_compile_options(-Wall -Wextra)
-if(EMALIVE_SANITIZE)
+if(EMALIVE_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+elseif(EMALIVE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()

@@ -11,6 +11,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   socat umockdev libumockdev-dev
   python3-websockets
+  libmeshoptimizer-dev libnanoflann-dev
+  blender python3-numpy
   chromium
 )
 

@@ -1,54 +1,145 @@
 #!/usr/bin/env bash
 # Sets up the machine, builds and runs every test of emalive:
-#   1. the release build (gcc, build/release): unit, integration and real-file tests, every fuzz
-#      corpus replayed as a regression test, then the browser viewer's unit tests and its
-#      end-to-end tests in headless Chromium against `emalive serve`;
-#   2. the fuzzing build (clang, ASan + UBSan + libFuzzer, build/fuzz): each fuzz target runs for
-#      EMALIVE_FUZZ_SECONDS (default 10 s).
+#   1. release (gcc, build/release): unit, integration and real-file tests, every fuzz corpus
+#      replayed as a regression test, the browser viewer's unit and end-to-end tests (headless
+#      Chromium against `emalive serve`), then the soak (scripts/soak.sh: 120 s when CI=true or
+#      with --soak, else a 20 s smoke run);
+#   2. ASan + UBSan (clang, build/asan, with libFuzzer coverage): the WHOLE ctest suite, in which
+#      each fuzz target runs for EMALIVE_FUZZ_SECONDS (default 10 s) from its seed corpus;
+#   3. TSan (clang, build/tsan): the threaded tests only (ctest -L threaded: frame queue,
+#      recorder, the drivers, the hub, record/fake-device and the `serve` scripts).
+# Every sanitizer report fails its test (halt_on_error/abort_on_error) and is also written to
+#   build/<asan|tsan>/sanitizer-reports/, which must stay empty: a report from a child process
+#   whose exit status a test ignores still counts. Suppressions (third-party code only, each with
+#   its reason) are in tests/sanitizers/.
+# Each part writes its rows to build/reliability/*.tsv; docs/reliability.md is regenerated from
+# them at the end (scripts/reliability_table.sh). Part times are printed at the end.
 # Options:
-#   --sanitize   also build everything with clang ASan + UBSan (build/sanitize) and run the
-#                whole test suite there (slower; about twice the release build's time)
-#   --release-only / --fuzz-only   run one part.
+#   --release-only | --asan-only (alias --fuzz-only) | --tsan-only   run one part
+#   --soak      the 120 s soak even outside CI;   --no-soak   skip the soak
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-release=1 fuzz=1 sanitize=0
+release=1 asan=1 tsan=1 soak_s=20
+[ "${CI:-}" = true ] && soak_s=120
 for a in "$@"; do
   case "$a" in
-    --sanitize) sanitize=1 ;;
-    --release-only) fuzz=0 ;;
-    --fuzz-only) release=0 ;;
-    *) echo "usage: scripts/test.sh [--sanitize] [--release-only|--fuzz-only]" >&2; exit 2 ;;
+    --release-only) asan=0 tsan=0 ;;
+    --asan-only|--fuzz-only) release=0 tsan=0 ;;
+    --tsan-only) release=0 asan=0 ;;
+    --soak) soak_s=120 ;;
+    --no-soak) soak_s=0 ;;
+    --sanitize) ;;  # the sanitizer parts now always run
+    *) echo "usage: scripts/test.sh [--release-only|--asan-only|--tsan-only] [--soak|--no-soak]" >&2; exit 2 ;;
   esac
 done
 
 bash scripts/setup.sh
 jobs=$(nproc)
+mkdir -p build/reliability
+failed=()
+times=()
+t0=$SECONDS
+minutes() { awk -v s="$1" 'BEGIN { printf "%.1f", s / 60 }'; }
+lap() { times+=("$(printf '%-28s %5s min' "$1" "$(minutes $((SECONDS - t0)))")"); t0=$SECONDS; }
+
+# ctestSummary LOG: the "N% tests passed, F tests failed out of T" line of a ctest log.
+ctestSummary() {
+  local line
+  line=$(grep -E '[0-9]+% tests passed' "$1" | tail -1)
+  echo "${line:-no ctest summary}"
+}
+
+# sanitizerPart NAME DIR "WHAT" MINUTES_BUILD CTEST_ARGS...: runs ctest with the sanitizer env,
+# counts the reports, writes build/reliability/NAME.tsv. Leaves the result in $part_ok.
+sanitizerPart() {
+  local name=$1 dir=$2 what=$3 build_min=$4; shift 4
+  local reports="$PWD/$dir/sanitizer-reports" log="$dir/ctest.log" rc=0 t=$SECONDS
+  rm -rf "$reports"; mkdir -p "$reports"
+  env "${sanitizer_env[@]}" ctest --test-dir "$dir" --output-on-failure -j "$jobs" "$@" 2>&1 | tee "$log" || rc=1
+  local n_reports
+  # Every report ends with "SUMMARY: <Sanitizer>: ..."; files without one hold only notes
+  # (e.g. "Symbolizer buffer too small" while matching suppressions) and do not count.
+  n_reports=$(grep -l '^SUMMARY: ' -r "$reports" | wc -l)
+  if [ "$n_reports" != 0 ]; then
+    echo "== $n_reports sanitizer report(s) in $reports:"
+    grep -l '^SUMMARY: ' -r "$reports" | xargs -I{} sh -c 'echo "--- $1"; head -60 "$1"' _ {}
+    rc=1
+  fi
+  part_ok=yes; [ $rc = 0 ] || part_ok=no
+  printf 'sanitizers: %s\t%s\t%s\t%s; %d sanitizer reports; build %s min, tests %s min (%d cores)\n' \
+    "$name" "$what" "$part_ok" "$(ctestSummary "$log")" "$n_reports" "$build_min" \
+    "$(minutes $((SECONDS - t)))" "$jobs" >"build/reliability/$name.tsv"
+  [ $part_ok = yes ] || failed+=("$name")
+}
 
 if [ $release = 1 ]; then
   cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
   cmake --build build/release -j "$jobs"
+  lap "release build"
   # The viewer first: its pinned three.js also serves the BVH cross-check in ctest.
   bash web-client/scripts/build.sh
-  ctest --test-dir build/release --output-on-failure -j "$jobs"
+  # The fault-injection and security tests append their rows to $EMALIVE_RELIABILITY_DIR/*.tsv:
+  # start from empty files (the rows of the other scripts are kept).
+  for f in build/reliability/*.tsv; do
+    case "$(basename "$f")" in asan.tsv|tsan.tsv|soak.tsv|fuzz.tsv) ;; *) rm -f "$f" ;; esac
+  done
+  EMALIVE_RELIABILITY_DIR="$PWD/build/reliability" \
+    ctest --test-dir build/release --output-on-failure -j "$jobs" || failed+=(release-ctest)
   # In CI a missing precondition of the browser tests (chromium, the serve binary) is a failure.
   if [ "${CI:-}" = true ]; then export EMALIVE_E2E_STRICT=1; fi
-  bash web-client/scripts/test.sh
+  bash web-client/scripts/test.sh || failed+=(web-client)
+  lap "release tests + viewer"
+  if [ "$soak_s" != 0 ]; then
+    bash scripts/soak.sh --seconds "$soak_s" || failed+=(soak)
+    lap "soak ($soak_s s)"
+  fi
 fi
 
-sanitizer_env=(ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1)
-fuzz_seconds="${EMALIVE_FUZZ_SECONDS:-10}"
+# The sanitizer builds keep -O2 (the live pipeline must still keep up with 200 Hz) but only
+# line tables for debug info (-gline-tables-only: file:line in every report, a good part of the
+# compile time saved against full -g, as OSS-Fuzz builds do).
+san_flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DEMALIVE_BENCH=OFF
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -gline-tables-only -DNDEBUG"
+  "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -gline-tables-only -DNDEBUG")
 
-if [ $fuzz = 1 ]; then
-  CC=clang CXX=clang++ cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DEMALIVE_SANITIZE=ON -DEMALIVE_FUZZ=ON -DEMALIVE_BENCH=OFF -DEMALIVE_FUZZ_SECONDS="$fuzz_seconds" >/dev/null
-  cmake --build build/fuzz -j "$jobs" --target fuzzers
-  env "${sanitizer_env[@]}" ctest --test-dir build/fuzz --output-on-failure -j "$jobs" -L fuzz
+if [ $asan = 1 ]; then
+  sanitizer_env=(
+    "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:log_path=$PWD/build/asan/sanitizer-reports/asan"
+    "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:log_path=$PWD/build/asan/sanitizer-reports/ubsan"
+    "LSAN_OPTIONS=suppressions=$PWD/tests/sanitizers/lsan.supp")
+  CC=clang CXX=clang++ cmake -S . -B build/asan -G Ninja "${san_flags[@]}" \
+    -DEMALIVE_SANITIZE=ON -DEMALIVE_FUZZ=ON -DEMALIVE_FUZZ_SECONDS="${EMALIVE_FUZZ_SECONDS:-10}" >/dev/null
+  t=$SECONDS
+  cmake --build build/asan -j "$jobs"
+  build_min=$(minutes $((SECONDS - t)))
+  lap "asan build"
+  sanitizerPart asan build/asan \
+    "clang ASan + UBSan: the whole ctest suite, fuzz targets ${EMALIVE_FUZZ_SECONDS:-10} s each" "$build_min"
+  lap "asan tests"
 fi
 
-if [ $sanitize = 1 ]; then
-  CC=clang CXX=clang++ cmake -S . -B build/sanitize -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DEMALIVE_SANITIZE=ON -DEMALIVE_BENCH=OFF >/dev/null
-  cmake --build build/sanitize -j "$jobs"
-  env "${sanitizer_env[@]}" ctest --test-dir build/sanitize --output-on-failure -j "$jobs"
+if [ $tsan = 1 ]; then
+  sanitizer_env=(
+    "TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:log_path=$PWD/build/tsan/sanitizer-reports/tsan:suppressions=$PWD/tests/sanitizers/tsan.supp")
+  CC=clang CXX=clang++ cmake -S . -B build/tsan -G Ninja "${san_flags[@]}" -DEMALIVE_SANITIZE=thread >/dev/null
+  t=$SECONDS
+  cmake --build build/tsan -j "$jobs" --target threaded_tests
+  build_min=$(minutes $((SECONDS - t)))
+  lap "tsan build"
+  # The serve scripts (server.*) are left out: they check real-time delivery at 200 Hz, which
+  # TSan's 5-15x slowdown breaks (frames queue and drop by policy). The daemon's threads are
+  # covered in-process by faults_usb_replug_test and the hub's by server_hub_test.
+  sanitizerPart tsan build/tsan "clang TSan: the threaded tests (ctest -L threaded, without the serve scripts)" \
+    "$build_min" -L threaded -E '^server\.'
+  lap "tsan tests"
 fi
+
+bash scripts/reliability_table.sh
+echo "== times"
+printf '%s\n' "${times[@]}"
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "FAILED: ${failed[*]}"
+  exit 1
+fi
+echo "all tests passed"

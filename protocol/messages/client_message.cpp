@@ -38,7 +38,8 @@ SubscribeRequest parseSubscribe(const json& msg) {
     else if (name == "bvh") r.bvh = true;
     else if (name == "mesh") r.mesh = true;
     else if (name == "status") r.status = true;
-    else bad("subscribe: unknown stream '" + name.substr(0, 32) + "' (expected coils, bvh, mesh, status)");
+    else if (name == "palate") r.palate = true;
+    else bad("subscribe: unknown stream '" + name.substr(0, 32) + "' (expected coils, bvh, mesh, status, palate)");
   }
   if (const json* f = field(msg, "format")) {
     if (*f == "binary") r.format = StreamFormat::Binary;

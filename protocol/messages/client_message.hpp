@@ -20,7 +20,7 @@ const char* toString(ErrorCode code);
 enum class StreamFormat { Binary, Json };
 
 struct SubscribeRequest {
-  bool coils = false, bvh = false, mesh = false, status = false;
+  bool coils = false, bvh = false, mesh = false, status = false, palate = false;
   StreamFormat format = StreamFormat::Binary;
   std::optional<double> rate_hz;  // > 0 and ≤ 10000 when present
   MeshEncoding mesh_encoding = MeshEncoding::Float32;

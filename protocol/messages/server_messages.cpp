@@ -1,5 +1,7 @@
 #include "protocol/messages/server_messages.hpp"
 
+#include <cmath>
+
 namespace emalive::protocol {
 
 using nlohmann::json;
@@ -11,6 +13,7 @@ json makeHello(const SessionInfo& s) {
   json streams = json::array({"coils", "bvh"});
   if (s.rig) streams.push_back("mesh");
   streams.push_back("status");
+  if (s.live_palate) streams.push_back("palate");
   json hello = {{"type", "hello"},
                 {"server", s.server},
                 {"protocol", kProtocolVersion},
@@ -89,6 +92,24 @@ std::string makeNack(const std::string& id, ErrorCode code, const std::string& e
 std::string makeError(ErrorCode code, const std::string& message) {
   return json{{"type", "error"}, {"code", toString(code)}, {"message", message}}
       .dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
+std::string makePalateMessage(const PalateMessageInfo& p) {
+  json points = json::array();
+  for (const auto& q : p.points_mm) {
+    // 0.01 mm is far below the estimate's accuracy and keeps the message small.
+    json pt = json::array();
+    for (double v : q) pt.push_back(std::round(v * 100.0) / 100.0);
+    points.push_back(std::move(pt));
+  }
+  return json{{"type", "palate"},
+              {"source", "live"},
+              {"points_mm", std::move(points)},
+              {"segment_starts", p.segment_starts},
+              {"samples", p.samples},
+              {"coverage", p.coverage},
+              {"x_range_mm", {p.x_min_mm, p.x_max_mm}}}
+      .dump();
 }
 
 std::string makePong(double t_client, double t_server) {

@@ -2,6 +2,7 @@
 // Builders of the server → client JSON messages other than the frame streams (docs/protocol.md):
 // hello, status, ack, error, pong. They take plain structs so that the daemon fills them from
 // its own state and the hub never formats JSON by hand.
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -43,6 +44,7 @@ struct SessionInfo {
   std::optional<RigInfo> rig;
   bool control_token_required = false;
   std::optional<ReplayInfo> replay;
+  bool live_palate = false;  // the `palate` stream is offered
 };
 
 // The hello object (also served as /api/session).
@@ -89,5 +91,16 @@ std::string makeAck(const std::string& id, const nlohmann::json& result);
 std::string makeNack(const std::string& id, ErrorCode code, const std::string& error);
 std::string makeError(ErrorCode code, const std::string& message);
 std::string makePong(double t_client, double t_server);
+
+// The live palate estimate (docs/protocol.md, "palate"): the contour in the midsagittal plane,
+// head frame, mm, anterior to posterior, split into unbroken pieces at segment_starts.
+struct PalateMessageInfo {
+  std::vector<std::array<double, 3>> points_mm;
+  std::vector<int> segment_starts;
+  std::int64_t samples = 0;
+  double coverage = 0.0;  // covered share of the spanned x range, 0..1
+  double x_min_mm = 0.0, x_max_mm = 0.0;
+};
+std::string makePalateMessage(const PalateMessageInfo& palate);
 
 }  // namespace emalive::protocol

@@ -5,6 +5,7 @@
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <pthread.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -15,16 +16,6 @@
 
 namespace emalive::cli {
 namespace {
-
-// SIGINT/SIGTERM write their number into this pipe (async-signal-safe); the main thread reads it.
-int g_signal_pipe[2] = {-1, -1};
-
-extern "C" void onStopSignal(int sig) {
-  const int saved = errno;
-  const char c = static_cast<char>(sig);
-  [[maybe_unused]] ssize_t n = ::write(g_signal_pipe[1], &c, 1);
-  errno = saved;
-}
 
 struct ServeArgs {
   std::string config, source, bind, record;
@@ -51,14 +42,14 @@ server::DaemonConfig buildConfig(const ServeArgs& a) {
 
 void runServe(const ServeArgs& args) {
   const server::DaemonConfig config = buildConfig(args);
-  // Whichever thread the kernel picks runs the handler; it only writes to the pipe.
-  if (::pipe(g_signal_pipe) != 0) throw DataError("cannot create the signal pipe");
-  struct sigaction action {};
-  action.sa_handler = onStopSignal;
-  sigemptyset(&action.sa_mask);
-  action.sa_flags = SA_RESTART;
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
+  // SIGINT/SIGTERM are blocked here, before any thread exists, so every thread of the daemon
+  // inherits the block and the main thread takes them with sigwait (no handler: nothing
+  // async-signal-unsafe, and no restarted system call can swallow the signal).
+  sigset_t stop;
+  sigemptyset(&stop);
+  sigaddset(&stop, SIGINT);
+  sigaddset(&stop, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &stop, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
 
   server::Daemon daemon(config);
@@ -70,10 +61,9 @@ void runServe(const ServeArgs& args) {
   if (daemon.config().recording_start) std::printf("emalive serve: recording into %s\n", config.recording_dir.c_str());
   std::fflush(stdout);
 
-  char c = 0;
-  while (::read(g_signal_pipe[0], &c, 1) < 0 && errno == EINTR) {
+  int sig = 0;
+  while (sigwait(&stop, &sig) != 0) {
   }
-  const int sig = c;
   std::printf("emalive serve: %s received, shutting down\n", sig == SIGINT ? "SIGINT" : "SIGTERM");
   std::fflush(stdout);
   daemon.stop();

@@ -15,4 +15,14 @@ target_sources(emalive_cli_lib PRIVATE
   cmd_serve.cpp
   cmd_animate.cpp
   cmd_register.cpp
+  register_rig.cpp
+  register_session.cpp
 )
+# `emalive animate`: session input, rig, output (docs/animate.md).
+target_sources(emalive_cli_lib PRIVATE
+  animate_session.cpp
+  animate_rig.cpp
+  animate_output.cpp)
+target_link_libraries(emalive_cli_lib PUBLIC emalive_rig_io)
+# emalive register: decimation (meshoptimizer) and rig files.
+target_link_libraries(emalive_cli_lib PUBLIC emalive_decimate)

@@ -101,7 +101,8 @@ Daemon::Daemon(DaemonConfig config, std::unique_ptr<FrameProcessor> processor)
     if (!config_.head_frame.empty()) o.given_head_frame = core::headFrameFromJson(readFile(config_.head_frame, "pipeline.head_frame"), config_.head_frame);
     if (!config_.palate.empty())
       o.palate_contour_mm = core::palateFromJson(readFile(config_.palate, "pipeline.palate"), config_.palate).contour.points_mm;
-    o.rig = config_.rig == "demo";
+    o.rig = !config_.rig.empty();
+    o.rig_file = config_.rig;
     o.debug_delay_us = config_.debug_processing_delay_us;
     processor_ = std::make_unique<SolverProcessor>(layout_, o);
   }
@@ -213,6 +214,8 @@ void Daemon::publish(const protocol::AmpFrame& frame, ProcessedFrame& processed)
       out->bvh_line.pop_back();
   }
   out->mesh = processed.mesh;
+  if (!processed.palate_message.empty())
+    out->palate_message = std::make_shared<const std::string>(std::move(processed.palate_message));
   solver_failures_.fetch_add(static_cast<std::uint64_t>(processed.solver_failures));
   last_t_device_s_ = frame.t_device_s;
   processed_.fetch_add(1);
@@ -237,6 +240,7 @@ nlohmann::json Daemon::session() {
   s.control_token_required = !config_.control_token.empty();
   if (replay_duration_s_) s.replay = protocol::ReplayInfo{*replay_duration_s_, true};
   s.rig = processor_->rigInfo();
+  s.live_palate = processor_->livePalate();
   nlohmann::json hello = protocol::makeHello(s);
   hello["coordinates"] = config_.coordinates;
   if (builtin_) hello["source_description"] = builtin_->description();

@@ -133,7 +133,7 @@ void validateDaemonConfig(const DaemonConfig& c, const std::string& file) {
     throw FormatError::inFile(file, "key 'pipeline.head_frame' only with pipeline.coordinates \"head\"",
                               "coordinates \"" + c.coordinates + "\"");
   oneOf(file, "solver.polarity", c.polarity, {"new", "old"});
-  oneOf(file, "rig", c.rig, {"demo", ""});
+  // rig: "demo", "" or a rig file (checked when the daemon loads it, naming the file).
   if (!c.viewer_token.empty() && c.viewer_token.size() < 16)
     throw FormatError::inFile(file, "key 'security.viewer_token': at least 16 characters", "a shorter token");
   if (!c.control_token.empty() && c.control_token.size() < 16)

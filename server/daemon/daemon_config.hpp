@@ -49,7 +49,7 @@ struct DaemonConfig {
   int recording_sync_interval_ms = 1000;
 
   int mesh_keyframe_interval = 30;
-  std::string rig = "demo";          // "demo": the built-in mngu0 demo rig (head coordinates); "": none
+  std::string rig = "demo";          // "demo": the built-in mngu0 demo rig (head coordinates); "": none; else a rig file
 };
 
 // Parses and validates a configuration object; `file` names it in errors.

@@ -20,6 +20,7 @@ struct ProcessedFrame {
   std::vector<protocol::PosRecord> records;  // the same as position-file records (BVH lines)
   std::shared_ptr<protocol::MeshFrame> mesh; // null without a rig
   int solver_failures = 0;                   // channels with valid input but no pose
+  std::string palate_message;                // a new live palate estimate (about 1 Hz), else empty
 };
 
 class FrameProcessor {
@@ -35,6 +36,8 @@ class FrameProcessor {
     return kNone;
   }
   virtual std::optional<protocol::RigInfo> rigInfo() const { return std::nullopt; }
+  // Whether processed frames may carry palate messages (the `palate` stream of hello).
+  virtual bool livePalate() const { return false; }
   // Any thread: re-bind the rig to the next `samples` frames. False without a rig.
   virtual bool requestBindPose(int /*samples*/) { return false; }
 };

@@ -4,7 +4,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
+#include <optional>
+
 #include "server/core/rig/assets/demo_assets.hpp"
+#include "server/core/rig/io/rig_file.hpp"
 
 namespace emalive::server {
 namespace {
@@ -21,12 +25,38 @@ bool hasPose(const protocol::CoilPose& c) {
 
 }  // namespace
 
+// The rig and its meshes: the built-in demo (the default rig, config/rigs/mngu0.json) or a file.
+struct RigStage::RigParts {
+  std::string name;
+  core::rig::TriMesh maxilla, mandible;
+  std::optional<core::rig::Rig> rig;
+};
+
+RigStage::RigParts RigStage::loadParts(const std::string& rig_file) {
+  RigParts p;
+  if (rig_file.empty() || rig_file == "demo") {
+    auto a = core::rig::assets::makeDemoAssets();
+    p.name = "mngu0-demo";
+    p.rig.emplace(core::rig::assets::defaultRigDescription(a), a.tongue, a.maxilla, a.mandible);
+    p.maxilla = std::move(a.maxilla);
+    p.mandible = std::move(a.mandible);
+    return p;
+  }
+  core::rig::io::LoadedRig loaded = core::rig::io::loadRigFile(rig_file);
+  p.name = std::filesystem::path(rig_file).stem().string();
+  p.rig.emplace(core::rig::io::makeRig(loaded, rig_file));
+  p.maxilla = std::move(loaded.maxilla);
+  p.mandible = std::move(loaded.mandible);
+  return p;
+}
+
 RigStage::RigStage(const std::vector<std::string>& channel_names,
-                   const std::vector<Eigen::Vector3d>& palate_contour_mm)
-    : rig_([] {
-        auto a = core::rig::assets::makeDemoAssets();
-        return core::rig::Rig(a.rig, a.tongue);
-      }()) {
+                   const std::vector<Eigen::Vector3d>& palate_contour_mm, const std::string& rig_file)
+    : RigStage(channel_names, palate_contour_mm, loadParts(rig_file)) {}
+
+RigStage::RigStage(const std::vector<std::string>& channel_names,
+                   const std::vector<Eigen::Vector3d>& palate_contour_mm, RigParts&& parts)
+    : name_(parts.name), rig_(std::move(*parts.rig)) {
   for (const std::string& name : rig_.sensorNames()) {
     int channel = -1;
     for (std::size_t c = 0; c < channel_names.size(); ++c)
@@ -37,19 +67,18 @@ RigStage::RigStage(const std::vector<std::string>& channel_names,
   frame_ = rig_.makeFrame();
   coils_mm_.resize(3, static_cast<Eigen::Index>(slot_channel_.size()));
   bind_sum_ = Eigen::Matrix3Xd::Zero(3, coils_mm_.cols());
-  const auto assets = core::rig::assets::makeDemoAssets();
   nlohmann::json contour = nlohmann::json::array();
   for (const Eigen::Vector3d& p : palate_contour_mm) contour.push_back({p.x(), p.y(), p.z()});
-  jaw_vertices_ = static_cast<std::size_t>(assets.mandible.vertexCount());
-  topology_ = nlohmann::json{{"tongue", meshJson(assets.tongue)},
-                             {"jaw", meshJson(assets.mandible)},
-                             {"palate", meshJson(assets.maxilla)},
+  jaw_vertices_ = static_cast<std::size_t>(parts.mandible.vertexCount());
+  topology_ = nlohmann::json{{"tongue", meshJson(rig_.tongueRest())},
+                             {"jaw", meshJson(parts.mandible)},
+                             {"palate", meshJson(parts.maxilla)},
                              {"palate_contour", contour}}
                   .dump();
 }
 
 protocol::RigInfo RigStage::info() const {
-  return {"mngu0-demo", static_cast<std::size_t>(rig_.tongueRest().vertexCount()), jaw_vertices_};
+  return {name_, static_cast<std::size_t>(rig_.tongueRest().vertexCount()), jaw_vertices_};
 }
 
 protocol::MeshFrame RigStage::evaluate(const std::vector<protocol::CoilPose>& coils) {

@@ -1,6 +1,6 @@
 #pragma once
 // The rig step of processing: the built-in demo rig (core/rig/assets: tongue, maxilla,
-// mandible of the mngu0 layout) posed from the head-frame coil positions each frame, giving the
+// mandible of the mngu0 layout) or a rig file's, posed from the head-frame coil positions each frame, giving the
 // `mesh` stream. The rig keeps the bind pose of its description; capture_bind_pose re-binds it
 // to the mean of the next N frames' coil positions. Processing thread only, except
 // requestBindPose() (any thread).
@@ -21,8 +21,11 @@ class RigStage {
   // channel_names: the layout's sensor names in channel order; palate_contour_mm: the session's
   // measured palate (head frame, from `emalive palate`), empty if none. Throws
   // std::runtime_error when a coil the rig needs is not in the layout.
+  // rig_file: "" or "demo" = the built-in demo rig, else a rig file (docs/rig-file.md; throws
+  // protocol::FormatError naming it).
   explicit RigStage(const std::vector<std::string>& channel_names,
-                    const std::vector<Eigen::Vector3d>& palate_contour_mm = {});
+                    const std::vector<Eigen::Vector3d>& palate_contour_mm = {},
+                    const std::string& rig_file = "demo");
 
   // Poses the rig; returns the mesh frame. Coils without a pose hold their last position.
   protocol::MeshFrame evaluate(const std::vector<protocol::CoilPose>& coils);
@@ -33,6 +36,11 @@ class RigStage {
   protocol::RigInfo info() const;
 
  private:
+  struct RigParts;
+  static RigParts loadParts(const std::string& rig_file);
+  RigStage(const std::vector<std::string>& channel_names, const std::vector<Eigen::Vector3d>& palate_contour_mm,
+           RigParts&& parts);
+  std::string name_;
   core::rig::Rig rig_;
   core::rig::RigFrame frame_;
   std::vector<int> slot_channel_;  // rig slot -> channel

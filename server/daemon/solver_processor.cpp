@@ -50,7 +50,11 @@ SolverProcessor::SolverProcessor(const core::SensorLayout& layout, const SolverP
   if (o.rig && o.head_frame) {
     std::vector<std::string> names;
     for (const auto& ch : layout.channels) names.push_back(ch.name);
-    rig_ = std::make_unique<RigStage>(names, o.palate_contour_mm);
+    rig_ = std::make_unique<RigStage>(names, o.palate_contour_mm, o.rig_file);
+  }
+  if (o.live_palate && o.head_frame) {
+    auto palate = std::make_unique<LivePalateStage>(layout, static_cast<int>(std::lround(o.solver.sample_rate_hz)));
+    if (palate->usable()) palate_ = std::move(palate);
   }
   summaries_.resize(static_cast<std::size_t>(solver_.channels()));
   poses_.resize(summaries_.size());
@@ -105,6 +109,8 @@ void SolverProcessor::process(const protocol::AmpFrame& frame, ProcessedFrame& o
     out.records[c] = toPosRecord(w);
   }
   if (rig_) out.mesh = std::make_shared<protocol::MeshFrame>(rig_->evaluate(out.coils));
+  out.palate_message.clear();
+  if (palate_ && frame_ok) out.palate_message = palate_->add(out.coils);
 }
 
 const std::string& SolverProcessor::meshTopology() const {

@@ -13,6 +13,7 @@
 #include "server/core/solve/frame_solver.hpp"
 #include "server/core/solve/head_tracker.hpp"
 #include "server/daemon/frame_processor.hpp"
+#include "server/daemon/live_palate_stage.hpp"
 #include "server/daemon/rig_stage.hpp"
 
 namespace emalive::server {
@@ -26,7 +27,9 @@ struct SolverProcessorOptions {
   std::optional<core::HeadFrame> given_head_frame;
   // The session's palate contour (head frame, from `emalive palate`) for the rig's topology.
   std::vector<Eigen::Vector3d> palate_contour_mm;
-  bool rig = true;  // the demo rig (needs head_frame and the layout's T1, T2, T3, jaw)
+  bool rig = true;  // a rig (needs head_frame and the coils its hooks name)
+  std::string rig_file = "demo";  // "demo" (the built-in default rig) or a rig file
+  bool live_palate = true;  // estimate the palate from the tongue coils (head_frame only)
   int debug_delay_us = 0;  // testing only: sleep this long in each process() (pipeline.debug_processing_delay_us)
 };
 
@@ -40,6 +43,7 @@ class SolverProcessor : public FrameProcessor {
   int channels() const override { return solver_.channels(); }
   const std::string& meshTopology() const override;
   std::optional<protocol::RigInfo> rigInfo() const override;
+  bool livePalate() const override { return palate_ != nullptr; }
   bool requestBindPose(int samples) override;
 
  private:
@@ -52,6 +56,7 @@ class SolverProcessor : public FrameProcessor {
   std::vector<core::CoilPose> poses_;
   std::vector<float> amp_;
   std::unique_ptr<RigStage> rig_;
+  std::unique_ptr<LivePalateStage> palate_;  // head frame only, layouts with tongue coils
   int debug_delay_us_ = 0;
 };
 

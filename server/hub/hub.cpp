@@ -106,6 +106,7 @@ struct Hub::Impl {
 
   HubCounters counters;
   LatencyStats send_latency, total_latency;
+  std::shared_ptr<const std::string> latest_palate;  // network thread only
 
   // ---- setup -------------------------------------------------------------------------------
   void start() {
@@ -440,6 +441,7 @@ struct Hub::Impl {
       if (header.empty()) sendError(c, protocol::ErrorCode::Unavailable, "subscribe: the bvh stream is not available");
       else sendText(c, header);
     }
+    if (s.palate && latest_palate) sendText(c, *latest_palate);
   }
 
   void command(Client& c, const protocol::CommandRequest& cmd) {
@@ -506,6 +508,13 @@ struct Hub::Impl {
   }
 
   void fanOut(const std::shared_ptr<const PublishedFrame>& frame) {
+    if (frame->palate_message) {
+      // Not through the latest-frame slot: one small text message a second that a client
+      // which skips frames must still get.
+      latest_palate = frame->palate_message;
+      for (auto& [h, c] : clients)
+        if (c.subscribed && c.sub.palate && !c.closing) sendText(c, *latest_palate);
+    }
     for (auto& [h, c] : clients) {
       if (!wantsFrames(c)) continue;
       if (c.decimation_count++ % c.decimation != 0) continue;

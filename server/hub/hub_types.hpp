@@ -44,6 +44,9 @@ struct PublishedFrame {
   std::string coils_binary;
   std::string bvh_line;             // empty: no bvh line for this frame
   std::shared_ptr<const protocol::MeshFrame> mesh;  // null: no rig
+  // A new live palate estimate (the `palate` text message), at most about once a second;
+  // empty on most frames. The hub keeps the latest for clients that subscribe later.
+  std::shared_ptr<const std::string> palate_message;
 };
 
 struct CommandOutcome {

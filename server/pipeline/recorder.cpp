@@ -33,17 +33,21 @@ std::string utcNow() {
   return out;
 }
 
-bool writeAll(int fd, const std::uint8_t* p, std::size_t n) {
-  while (n > 0) {
-    ssize_t w = ::write(fd, p, n);
+// Writes all n bytes; false on an error (errno set). *done: the bytes written before it.
+bool writeAll(int fd, const std::uint8_t* p, std::size_t n, std::size_t* done = nullptr) {
+  std::size_t written = 0;
+  bool ok = true;
+  while (written < n) {
+    ssize_t w = ::write(fd, p + written, n - written);
     if (w < 0) {
       if (errno == EINTR) continue;
-      return false;
+      ok = false;
+      break;
     }
-    p += w;
-    n -= static_cast<std::size_t>(w);
+    written += static_cast<std::size_t>(w);
   }
-  return true;
+  if (done) *done = written;
+  return ok;
 }
 
 }  // namespace
@@ -157,6 +161,7 @@ void Recorder::writerLoop() {
 }
 
 void Recorder::append(const protocol::AmpFrame& frame) {
+  if (write_failed_) return;  // the file ends at the failure; later frames are not recorded
   std::uint8_t sample[kSampleBytes];
   for (int i = 0; i < protocol::kAg500ValuesPerFrame; ++i) {
     std::uint32_t bits;
@@ -186,19 +191,38 @@ void Recorder::append(const protocol::AmpFrame& frame) {
   }
   // Keep the write buffer bounded between syncs (whole samples only, so the file always is).
   // pending_ and fd_ belong to the writer thread: no lock needed.
-  if (pending_.size() >= 256 * kSampleBytes) {
-    if (!writeAll(fd_, pending_.data(), pending_.size()))
-      fail("write " + amp_path_.string() + ": " + std::strerror(errno));
-    pending_.clear();
+  if (pending_.size() >= 256 * kSampleBytes) flushPending();
+}
+
+void Recorder::flushPending() {
+  if (pending_.empty() || write_failed_) return pending_.clear();
+  std::size_t done = 0;
+  const bool ok = writeAll(fd_, pending_.data(), pending_.size(), &done);
+  const int err = errno;
+  samples_on_disk_ += done / kSampleBytes;
+  pending_.clear();
+  if (ok) return;
+  // Disk full, file size limit, I/O error: keep the whole samples that made it, cut a partly
+  // written one off so that the file stays readable, and stop writing. The error names the
+  // file and the cause.
+  const std::string why = std::strerror(err);
+  write_failed_ = true;
+  const bool cut = ::ftruncate(fd_, static_cast<off_t>(samples_on_disk_ * kSampleBytes)) == 0;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stats_.frames_written = samples_on_disk_;
+    nlohmann::json kept = nlohmann::json::array();
+    for (auto& g : gaps_)
+      if (g["sample"].get<std::uint64_t>() < samples_on_disk_) kept.push_back(std::move(g));
+    gaps_ = std::move(kept);
   }
+  fail("write " + amp_path_.string() + ": " + why + "; recording stopped after " + std::to_string(samples_on_disk_) +
+       " frames" + (cut ? "" : " (could not cut the partial sample off)"));
+  std::fprintf(stderr, "emalive recorder: %s\n", error().c_str());
 }
 
 void Recorder::syncNow(bool complete) {
-  if (!pending_.empty()) {
-    if (!writeAll(fd_, pending_.data(), pending_.size()))
-      fail("write " + amp_path_.string() + ": " + std::strerror(errno));
-    pending_.clear();
-  }
+  flushPending();
   if (::fsync(fd_) != 0) fail("fsync " + amp_path_.string() + ": " + std::strerror(errno));
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -242,6 +266,7 @@ void Recorder::writeSidecar(bool complete) {
                      {"gaps", stats_.gaps},
                      {"syncs", stats_.syncs}};
     j["status_events"] = status_events_;
+    if (!error_.empty()) j["error"] = error_;
   }
   if (provider) {
     drivers::SourceCounters c = provider();

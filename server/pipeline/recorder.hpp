@@ -8,7 +8,9 @@
 // thread drains the queue, writes whole samples, and every sync interval (and on stop) writes the
 // buffered samples, fsyncs the .amp file and replaces the sidecar atomically (write, fsync,
 // rename). A kill -9 therefore loses at most the last interval and leaves a .amp of whole samples
-// and a complete sidecar (with "complete": false).
+// and a complete sidecar (with "complete": false). A write error (disk full, file size limit)
+// cuts the .amp back to its last whole sample, stops writing, and is reported by error(), in
+// the sidecar ("error") and on stderr, naming the file and the cause.
 //
 // Gaps are not filled: sample i of the .amp is the i-th frame received; the sidecar lists each
 // sequence jump with the sample index where it happened, so times can be rebuilt.
@@ -75,6 +77,8 @@ class Recorder : public drivers::FrameSink {
  private:
   void writerLoop();
   void append(const protocol::AmpFrame& frame);
+  // Writes pending_; on a write error truncates to the last whole sample and stops recording.
+  void flushPending();
   void syncNow(bool complete);
   void writeSidecar(bool complete);
   void fail(const std::string& what);
@@ -93,6 +97,8 @@ class Recorder : public drivers::FrameSink {
   RecorderStats stats_;
   std::string error_;
   std::vector<std::uint8_t> pending_;  // whole samples not yet written
+  std::uint64_t samples_on_disk_ = 0;  // whole samples written successfully
+  bool write_failed_ = false;          // after a write error nothing more is written
   bool have_frame_ = false;
   std::uint64_t first_seq_ = 0, last_seq_ = 0;
   double first_t_device_s_ = 0, last_t_device_s_ = 0;

@@ -8,3 +8,9 @@ add_dependencies(cli_simulate_test emalive)
 # `emalive solve`: the built binary on generated .amp files and the real demo trial.
 emalive_add_test(cli_solve_test SOURCES solve_cli_test.cpp LIBS emalive_core)
 add_dependencies(cli_solve_test emalive)
+# `emalive animate`: simulated sessions to .glb and PLY/OBJ sequences; the .glb checked by its
+# bytes, by three.js's GLTFLoader (node) and by Blender's glTF importer when they are installed.
+emalive_add_test(cli_animate_test SOURCES animate_cli_test.cpp LIBS emalive_rig_io nlohmann_json::nlohmann_json)
+add_dependencies(cli_animate_test emalive)
+# The writers behind `emalive animate` (protocol/anim/): GLB container, mesh sequence folder.
+emalive_add_test(cli_animate_writers_test SOURCES animate_writers_test.cpp LIBS emalive_protocol nlohmann_json::nlohmann_json)

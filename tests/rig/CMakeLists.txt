@@ -6,3 +6,10 @@ emalive_add_test(rig_core_test SOURCES
 # Replaces global operator new to prove Rig::evaluate allocation-free: its own binary.
 emalive_add_test(rig_alloc_test SOURCES rig_alloc_test.cpp LIBS emalive_core)
 emalive_add_test(rig_io_test SOURCES mesh_io_test.cpp rig_file_test.cpp LIBS emalive_rig_io)
+# The seed paper's evaluation on the real AG501 sweeps (docs/rig-evaluation.md); skipped without
+# ../shared/data.
+emalive_add_test(ag501_eval_test SOURCES ag501_eval_test.cpp LIBS emalive_rig_io)
+# Our rig against Blender 3.4's (skipped without Blender).
+add_subdirectory(blender)
+# Tongue collision (signed distance fields, collider, rig file section) and the live palate.
+emalive_add_test(rig_collision_test SOURCES collision_test.cpp live_palate_test.cpp LIBS emalive_rig_io)

@@ -42,3 +42,21 @@ TEST(RigRealTime, EvaluateDoesNotAllocate) {
     EXPECT_EQ(g_allocations.load() - before, 0);
   }
 }
+
+TEST(RigRealTime, EvaluateWithCollisionDoesNotAllocate) {
+  assets::DemoAssets a = assets::makeDemoAssets();
+  a.rig.collision.enabled = true;
+  Rig rig(a.rig, a.tongue, a.maxilla, a.mandible);
+  RigFrame f = rig.makeFrame();
+  Eigen::Matrix3Xd c = rig.bindPose();
+  const long before = g_allocations.load();
+  int pushed = 0;
+  for (int i = 0; i < 50; ++i) {
+    for (int s = 0; s < 3; ++s) c(2, s) = rig.bindPose()(2, s) + 0.2 * i;  // up into the palate
+    c(2, 3) = rig.bindPose()(2, 3) - 0.1 * i;                             // and the jaw opens
+    rig.evaluate(c, f);
+    pushed += f.collision_pushed_vertices;
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_GT(pushed, 0);  // the contact path ran
+}

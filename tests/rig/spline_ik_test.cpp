@@ -173,6 +173,59 @@ TEST(SplineIk, KeepLengthOverrunsAShortenedCurveAlongItsLastSegment) {
   }
 }
 
+TEST(SplineIk, KeepLengthBoneCrossingTheCurveEndTurnsOnlyByItsShareOnTheCurve) {
+  // Blender's tail_blend_fac: a 10 mm bone on a straight 7.07 mm curve at 45° to it. Its
+  // extrapolated tail lies at arc fraction 10 / 7.07 = 1.414, so only 1 / 1.414 of the bone is on
+  // the curve and it turns by that share of 45°; the next bone starts past the end and follows.
+  Eigen::Matrix3Xd joints(3, 3);
+  joints << 0, 10, 20, 0, 0, 0, 0, 0, 0;
+  ChainSettings s;
+  s.bone_count = 2;
+  s.stretch = StretchMode::KeepLength;
+  const SplineIkChain chain(joints, Eigen::Vector3d::UnitY(), s);
+  Eigen::Matrix3Xd p(3, 2);
+  p << 0, 5, 0, 0, 0, 5;
+  const ArcLengthPolyline pl = tessellate(NurbsCurve(2, p, Eigen::VectorXd::Ones(2)), 4);
+  std::vector<BonePose> pose(2);
+  chain.solve(pl, pose.data());
+  const double angle = 0.25 * M_PI * (5.0 * std::sqrt(2.0) / 10.0);
+  const Eigen::Vector3d dir(std::cos(angle), 0.0, std::sin(angle));
+  EXPECT_LT((pose[0].tail - 10.0 * dir).norm(), 1e-9);
+  EXPECT_LT((pose[1].head - 10.0 * dir).norm(), 1e-9);
+  EXPECT_LT((pose[1].tail - 20.0 * dir).norm(), 1e-9);
+  EXPECT_LT((pose[1].rotation.col(1) - dir).norm(), 1e-9);
+}
+
+TEST(SplineIk, CurveParameterJointsStayPutWhereTheCurveDoesNotMove) {
+  // Pull only the tip control point forward: the first two spans of the cubic do not change.
+  // Blender's arc-length fractions shift every joint towards the tip; joints at fixed curve
+  // parameters stay where the curve itself stays.
+  const NurbsCurve rest_curve = tongueCurve(0.0);
+  const ArcLengthPolyline rest = tessellate(rest_curve);
+  NurbsCurve pulled = rest_curve;
+  pulled.setPosition(5, rest_curve.positions().col(5) + Eigen::Vector3d(10, 0, 0));
+  const ArcLengthPolyline moved = tessellate(pulled);
+  for (const bool by_parameter : {false, true}) {
+    SCOPED_TRACE(by_parameter);
+    ChainSettings s;
+    s.bone_count = 8;
+    s.curve_parameter_joints = by_parameter;
+    SplineIkChain chain(evenJointsOnCurve(rest, 8), Eigen::Vector3d::UnitY(), s);
+    chain.bindCurveParameters(rest);
+    std::vector<BonePose> at_rest(8), pose(8);
+    chain.solve(rest, at_rest.data());
+    chain.solve(moved, pose.data());
+    for (int i = 0; i < 8; ++i) EXPECT_LT((at_rest[i].head - chain.rest()[i].head).norm(), 1e-9) << i;
+    // Joints 1-4 lie in the first two of three spans (u < 2), untouched by the tip point.
+    for (int i = 1; i <= 4; ++i) {
+      const double shift = (pose[i].head - at_rest[i].head).norm();
+      if (by_parameter) EXPECT_LT(shift, 1e-9) << i;
+      else EXPECT_GT(shift, 0.2) << i;
+    }
+    EXPECT_LT((pose[7].tail - moved.points().col(moved.sampleCount() - 1)).norm(), 1e-9);
+  }
+}
+
 TEST(SplineIk, XzScaleModes) {
   Eigen::Matrix3Xd joints(3, 3);
   joints << 0, 10, 20, 0, 0, 0, 0, 0, 0;

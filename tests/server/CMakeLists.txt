@@ -47,3 +47,11 @@ if(EXISTS /usr/bin/python3)
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/serve_client_faults.py $<TARGET_FILE:emalive> --seconds 12)
   set_tests_properties(server.client_faults_and_device_stalls PROPERTIES LABELS threaded TIMEOUT 180 SKIP_RETURN_CODE 77)
 endif()
+
+# A rig file (config/rigs/mngu0.json) configured into serve; a missing one is a named error.
+if(EXISTS /usr/bin/python3)
+  add_test(NAME server.serve_loads_a_rig_file
+           COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/serve_rig_file.sh $<TARGET_FILE:emalive>
+                   ${PROJECT_SOURCE_DIR}/config/rigs/mngu0.json)
+  set_tests_properties(server.serve_loads_a_rig_file PROPERTIES LABELS threaded TIMEOUT 120)
+endif()

@@ -206,3 +206,50 @@ TEST(ServerMessages, HelloHasTheDocumentedKeys) {
   const auto err = nlohmann::json::parse(makeError(ErrorCode::RateLimited, "slow down"));
   EXPECT_EQ(err["code"], "rate_limited");
 }
+
+TEST(MeshEncoder, Int16KeyframeWithANanVertexKeepsEveryOtherVertex) {
+  // A NaN vertex goes out as the box minimum; the finite vertices after it must not be lost.
+  MeshEncoder enc(MeshEncoding::Int16, 30);
+  MeshDecoder dec;
+  MeshFrame m;
+  m.tongue_xyz = {1.0f, 2.0f, 3.0f, std::nanf(""), 0.0f, 0.0f, -4.0f, 5.5f, 6.25f, 7.0f, -8.0f, 9.0f};
+  auto d = dec.decode(enc.encode(FrameTimes{1, 0.005, 0, 0, 0}, m, false));
+  ASSERT_TRUE(d);
+  ASSERT_TRUE(d->flags & kMeshFlagKeyframe);
+  for (int i : {0, 1, 2, 6, 7, 8, 9, 10, 11}) {
+    const float step = (d->bounds[3 + i % 3] - d->bounds[i % 3]) / 65534.0f;
+    EXPECT_NEAR(d->tongue_xyz[i], m.tongue_xyz[i], 0.51f * step) << "value " << i;
+  }
+  EXPECT_FLOAT_EQ(d->tongue_xyz[3], d->bounds[0]);
+}
+
+TEST(ClientMessage, SubscribeAcceptsThePalateStream) {
+  ParseResult r = parseClientMessage(R"({"type":"subscribe","streams":["palate"]})");
+  ASSERT_TRUE(r.message);
+  const auto& s = std::get<SubscribeRequest>(*r.message);
+  EXPECT_TRUE(s.palate);
+  EXPECT_FALSE(s.coils || s.bvh || s.mesh || s.status);
+}
+
+TEST(ServerMessages, PalateMessageAndHelloOfferIt) {
+  PalateMessageInfo p;
+  p.points_mm = {{-8.123456, 0.0, -5.5}, {-9.0, 0.0, -5.0}, {-20.0, 0.0, -4.0}};
+  p.segment_starts = {0, 2};
+  p.samples = 2400;
+  p.coverage = 0.75;
+  p.x_min_mm = -20.0;
+  p.x_max_mm = -8.123456;
+  const auto j = nlohmann::json::parse(makePalateMessage(p));
+  EXPECT_EQ(j["type"], "palate");
+  EXPECT_EQ(j["source"], "live");
+  ASSERT_EQ(j["points_mm"].size(), 3u);
+  EXPECT_DOUBLE_EQ(j["points_mm"][0][0].get<double>(), -8.12);  // rounded to 0.01 mm
+  EXPECT_EQ(j["segment_starts"], nlohmann::json({0, 2}));
+  EXPECT_EQ(j["samples"], 2400);
+  EXPECT_DOUBLE_EQ(j["x_range_mm"][1].get<double>(), -8.123456);
+
+  SessionInfo s;
+  EXPECT_EQ(makeHello(s)["streams"], nlohmann::json({"coils", "bvh", "status"}));
+  s.live_palate = true;
+  EXPECT_EQ(makeHello(s)["streams"].back(), "palate");
+}

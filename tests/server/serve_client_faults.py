@@ -147,8 +147,8 @@ async def monitor(url, seconds, result):
     async with websockets.connect(url, max_size=2 ** 24) as ws:
         hello = json.loads(await ws.recv())
         result["hello"] = hello
-        await ws.send(json.dumps({"type": "subscribe", "streams": ["coils", "status"], "format": "binary"}))
-        seqs, arrivals, skipped = [], [], []
+        await ws.send(json.dumps({"type": "subscribe", "streams": ["coils", "status", "palate"], "format": "binary"}))
+        seqs, arrivals, skipped, palates = [], [], [], []
         end = time.time() + seconds
         while time.time() < end:
             raw = await asyncio.wait_for(ws.recv(), 5)
@@ -165,7 +165,9 @@ async def monitor(url, seconds, result):
             msg = json.loads(raw)
             if msg["type"] == "status" and "client" in msg:
                 skipped.append(msg["client"].get("skipped", 0))
-        result.update(seqs=seqs, arrivals=arrivals, skipped=skipped)
+            elif msg["type"] == "palate":
+                palates.append(msg)
+        result.update(seqs=seqs, arrivals=arrivals, skipped=skipped, palates=palates)
 
 
 async def churn(url, rounds, clients, result):
@@ -278,6 +280,11 @@ def main():
         check(abs(rate - RATE_HZ) < 0.01 * RATE_HZ,
               "monitor rate %.2f frames per device second (device %g Hz)" % (rate, RATE_HZ))
         check(stalls >= int(a.seconds / STALL_EVERY_S) - 2, "the device stalled and came back (%d stalls seen by the monitor)" % stalls)
+        palates = mon.get("palates", [])
+        check("palate" in mon["hello"]["streams"] and len(palates) >= 2 and len(palates[-1]["points_mm"]) >= 10
+              and palates[-1]["samples"] > palates[0]["samples"],
+              "live palate estimate streamed: %d messages, last with %s points from %s samples"
+              % (len(palates), len(palates[-1]["points_mm"]) if palates else 0, palates[-1]["samples"] if palates else 0))
         check(ch.get("ok") == 400, "400 churn connections got hello and a frame (%s; errors %s)"
               % (ch.get("ok"), ch.get("errors", [])[:3]))
         answers = gb.get("answers", {})

@@ -35,6 +35,25 @@ Eigen::Vector3d ArcLengthPolyline::pointAtFraction(double s) const {
   return points_.col(lo) + t * (points_.col(hi) - points_.col(lo));
 }
 
+Eigen::Vector3d ArcLengthPolyline::pointAtParameter(double t) const {
+  const int samples = sampleCount();
+  const double x = std::clamp(t, 0.0, 1.0) * (samples - 1);
+  const int lo = std::min(static_cast<int>(x), samples - 2);
+  return points_.col(lo) + (x - lo) * (points_.col(lo + 1) - points_.col(lo));
+}
+
+double ArcLengthPolyline::parameterAtFraction(double s) const {
+  const int samples = sampleCount();
+  const double target = std::clamp(s, 0.0, 1.0) * length();
+  const double* begin = cumulative_.data();
+  int hi = static_cast<int>(std::lower_bound(begin, begin + samples, target) - begin);
+  hi = std::clamp(hi, 1, samples - 1);
+  const int lo = hi - 1;
+  const double seg = cumulative_[hi] - cumulative_[lo];
+  const double t = seg > 0.0 ? std::clamp((target - cumulative_[lo]) / seg, 0.0, 1.0) : 0.0;
+  return (lo + t) / (samples - 1);
+}
+
 // Parameter t >= 0 where a + t (b − a) leaves the sphere, for a inside the sphere.
 static double exitParameter(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                             const Eigen::Vector3d& c, double r) {

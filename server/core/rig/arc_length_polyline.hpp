@@ -25,12 +25,23 @@ class ArcLengthPolyline {
 
   // Point at arc-length fraction s in [0, 1] (clamped).
   Eigen::Vector3d pointAtFraction(double s) const;
+  // The tessellation is uniform in the NURBS parameter u, so t = u / uMax in [0, 1] addresses it
+  // directly: the point at t (linear between samples), and the t of arc-length fraction s.
+  Eigen::Vector3d pointAtParameter(double t) const;
+  double parameterAtFraction(double s) const;
   // First point past `from_segment` where the polyline leaves the sphere (centre, radius), walking
   // from the start of segment from_segment towards the end. Returns the segment index of the hit;
   // if the polyline ends inside the sphere, extends its last segment as a straight line (the
   // chain overruns the curve) and returns sampleCount() − 2.
   int leaveSphere(const Eigen::Vector3d& centre, double radius, int from_segment,
                   Eigen::Vector3d& hit) const;
+  // Arc-length fraction of a point on the line of `segment` (as leaveSphere returns it): the
+  // length up to the segment's start plus the distance from there, over the total length; above
+  // 1 for a point extrapolated past the end (Blender's position_tail_on_spline).
+  double fractionOnSegment(int segment, const Eigen::Vector3d& p) const {
+    const double len = length();
+    return len > 0.0 ? (cumulative_[segment] + (p - points_.col(segment)).norm()) / len : 0.0;
+  }
 
  private:
   int resolution_ = 12;

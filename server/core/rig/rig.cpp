@@ -19,6 +19,10 @@ int addSensor(std::vector<std::string>& sensors, const std::string& name) {
 }  // namespace
 
 Rig::Rig(RigDescription description, TriMesh tongue)
+    : Rig(std::move(description), std::move(tongue), TriMesh{}, TriMesh{}) {}
+
+Rig::Rig(RigDescription description, TriMesh tongue, const TriMesh& maxilla,
+         const TriMesh& mandible)
     : description_(std::move(description)), tongue_(std::move(tongue)) {
   if (std::string m = description_.validate(); !m.empty()) throw RigError("rig: " + m);
   if (std::string m = checkMesh(tongue_, "tongue"); !m.empty()) throw RigError(m);
@@ -46,6 +50,7 @@ Rig::Rig(RigDescription description, TriMesh tongue)
   const int bones = description_.chain.bone_count;
   chain_ = SplineIkChain(evenJointsOnCurve(rest_polyline_, bones), description_.lateral.normalized(),
                          description_.chain);
+  chain_.bindCurveParameters(rest_polyline_);  // no-op unless chain.curve_parameter_joints
   std::vector<BoneEnvelope> env = description_.envelope.per_bone;
   if (env.empty())
     env.assign(bones, BoneEnvelope{description_.envelope.radius_head_mm,
@@ -69,6 +74,8 @@ Rig::Rig(RigDescription description, TriMesh tongue)
   hook_factor_.resize(description_.hooks.size());
   for (std::size_t h = 0; h < description_.hooks.size(); ++h)
     hook_factor_[h].assign(description_.hooks[h].points.size(), 0.0);
+
+  if (description_.collision.enabled) buildCollider(maxilla, mandible);
 
   if (!description_.bind_pose_mm.empty()) {
     std::map<std::string, Eigen::Vector3d> pose(description_.bind_pose_mm.begin(),
@@ -111,6 +118,37 @@ void Rig::bind(const std::map<std::string, Eigen::Vector3d>& coils_mm) {
     m.col(s) = it->second;
   }
   bind(m);
+}
+
+void Rig::buildCollider(const TriMesh& maxilla, const TriMesh& mandible) {
+  const CollisionDescription& c = description_.collision;
+  // The fields cover the meshes only where the tongue can get: its rest box grown by reach_mm.
+  SdfOptions o;
+  o.voxel_mm = c.voxel_mm;
+  o.padding_mm = c.margin_mm + c.falloff_mm + 2.0 * c.voxel_mm;
+  o.clip_min_mm = tongue_.positions_mm.rowwise().minCoeff().cast<double>().array() - c.reach_mm;
+  o.clip_max_mm = tongue_.positions_mm.rowwise().maxCoeff().cast<double>().array() + c.reach_mm;
+  auto field = [&](bool wanted, const TriMesh& mesh, const char* name) {
+    if (!wanted) return SignedDistanceField();
+    if (mesh.triangleCount() == 0)
+      throw RigError(std::string("collision.meshes: ") + name + " requested but the rig has no " +
+                     name + " mesh");
+    if (std::string m = checkMesh(mesh, name); !m.empty()) throw RigError(m);
+    try {
+      return SignedDistanceField(mesh, o);
+    } catch (const RigError& e) {
+      throw RigError(std::string("collision: ") + name + ": " + e.what());
+    }
+  };
+  CollisionSettings s;
+  s.margin_mm = c.margin_mm;
+  s.falloff_mm = c.falloff_mm;
+  s.rings = c.rings;
+  s.ring_decay = c.ring_decay;
+  s.keep_rest_contact = c.keep_rest_contact;
+  collider_ = TongueCollider(tongue_, field(c.maxilla, maxilla, "maxilla"),
+                             field(c.mandible, mandible, "mandible"), s);
+  collide_ = true;
 }
 
 void Rig::setJawHinge(const JawHinge& hinge) {
@@ -187,6 +225,12 @@ void Rig::evaluate(const Eigen::Matrix3Xd& coils_mm, RigFrame& out) {
   } else {
     dqs_.skin(chain_.rest().data(), out.bones.data(), out.tongue_pos_mm, out.tongue_normals);
   }
+  const CollisionStats cs =
+      collide_ ? collider_.apply(out.T_head_mandible, out.tongue_pos_mm, out.tongue_normals)
+               : CollisionStats{};
+  out.collision_pushed_vertices = cs.pushed_vertices;
+  out.collision_moved_vertices = cs.moved_vertices;
+  out.collision_max_penetration_mm = cs.max_penetration_mm;
 }
 
 }  // namespace emalive::core::rig

@@ -13,6 +13,7 @@
 #include "server/core/rig/rig_description.hpp"
 #include "server/core/rig/skinning.hpp"
 #include "server/core/rig/spline_ik.hpp"
+#include "server/core/rig/tongue_collider.hpp"
 #include "server/core/rig/tri_mesh.hpp"
 
 #include <Eigen/Core>
@@ -33,6 +34,11 @@ struct RigFrame {
   double jaw_angle_rad = 0.0;
   std::vector<BonePose> bones;
   Eigen::Matrix3Xd control_points_mm;
+  // Collision pass (zero when the rig has none): vertices pushed out of the palate/teeth,
+  // vertices moved in all (with propagation), deepest penetration before correction (mm).
+  int collision_pushed_vertices = 0;
+  int collision_moved_vertices = 0;
+  float collision_max_penetration_mm = 0.0f;
 };
 
 class Rig {
@@ -40,6 +46,10 @@ class Rig {
   // Throws RigError when the description is inconsistent or an envelope misses a vertex.
   // The tongue's normals are computed from its triangles when absent.
   Rig(RigDescription description, TriMesh tongue);
+  // With the rigid meshes (either may be empty), needed when description.collision.enabled:
+  // their signed distance fields are built here (RigError when a mesh collision asks for is
+  // missing or its field cannot be built).
+  Rig(RigDescription description, TriMesh tongue, const TriMesh& maxilla, const TriMesh& mandible);
 
   const RigDescription& description() const { return description_; }
   // The coils the rig reads, in slot order (hook sensors in order of appearance, then the jaw).
@@ -50,6 +60,8 @@ class Rig {
   const SkinWeights& weights() const { return weights_; }
   const SplineIkChain& chain() const { return chain_; }
   const ArcLengthPolyline& restCurve() const { return rest_polyline_; }
+  // The collision pass, or nullptr when description().collision is disabled.
+  const TongueCollider* collider() const { return collide_ ? &collider_ : nullptr; }
 
   // Binds: these coil positions (3 × sensorCount, mm) correspond to the rest meshes. Throws
   // RigError on a non-finite coordinate. Re-binding is allowed at any time.
@@ -72,6 +84,8 @@ class Rig {
   void evaluate(const std::map<std::string, Eigen::Vector3d>& coils_mm, RigFrame& out);
 
  private:
+  void buildCollider(const TriMesh& maxilla, const TriMesh& mandible);
+
   RigDescription description_;
   TriMesh tongue_;
   std::vector<std::string> sensors_;
@@ -91,6 +105,8 @@ class Rig {
   Eigen::Matrix3Xd scratch_mm_;  // for the by-name evaluate
   std::vector<std::vector<double>> hook_factor_;  // [hook][k] factor of hook.points[k]
   std::vector<bool> jaw_carried_;
+  bool collide_ = false;
+  TongueCollider collider_;
 };
 
 }  // namespace emalive::core::rig

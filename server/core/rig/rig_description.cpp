@@ -76,6 +76,16 @@ std::string RigDescription::validate() const {
     if (!jaw.axis.allFinite() || jaw.axis.norm() < 1e-9) return "jaw.axis: must be a non-zero vector";
   }
   if (!lateral.allFinite() || lateral.norm() < 1e-9) return "lateral: must be a non-zero vector";
+  if (collision.enabled) {
+    const CollisionDescription& c = collision;
+    if (!(c.margin_mm >= 0.0) || !std::isfinite(c.margin_mm)) return "collision.margin_mm: must be >= 0";
+    if (!(c.falloff_mm >= 0.0) || !std::isfinite(c.falloff_mm)) return "collision.falloff_mm: must be >= 0";
+    if (c.rings < 0 || c.rings > 16) return "collision.rings: " + std::to_string(c.rings) + " outside 0..16";
+    if (!(c.ring_decay >= 0.0 && c.ring_decay < 1.0)) return "collision.ring_decay: must be in [0, 1)";
+    if (!(c.voxel_mm >= 0.1 && c.voxel_mm <= 10.0)) return "collision.voxel_mm: must be in 0.1..10";
+    if (!(c.reach_mm > 0.0) || !std::isfinite(c.reach_mm)) return "collision.reach_mm: must be > 0";
+    if (!c.maxilla && !c.mandible) return "collision.meshes: name maxilla and/or mandible";
+  }
   for (std::size_t i = 0; i < bind_pose_mm.size(); ++i)
     if (!bind_pose_mm[i].second.allFinite())
       return "bind_pose." + bind_pose_mm[i].first + ": not finite";

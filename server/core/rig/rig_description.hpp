@@ -48,6 +48,20 @@ struct JawDescription {
   double min_arc_deg = 3.0;
 };
 
+// Tongue collision against the rigid meshes (TongueCollider, SignedDistanceField).
+struct CollisionDescription {
+  bool enabled = false;
+  double margin_mm = 0.5;    // vertices are kept at least this far outside
+  double falloff_mm = 1.0;   // width of the smooth clamp of the push depth
+  int rings = 2;             // passes propagating pushes to 1-ring neighbours
+  double ring_decay = 0.5;   // fraction carried per ring, [0, 1)
+  double voxel_mm = 1.0;     // SDF grid spacing
+  double reach_mm = 20.0;    // SDF grid: the meshes' region within the tongue's rest box + this
+  bool maxilla = true;       // collide with the maxilla (rigid with the head)
+  bool mandible = true;      // collide with the mandible (moves by T_head_mandible)
+  bool keep_rest_contact = true;  // rest-pose contact is the rest shape (CollisionSettings)
+};
+
 struct RigDescription {
   CurveDescription curve;
   std::vector<HookDescription> hooks;
@@ -55,6 +69,7 @@ struct RigDescription {
   EnvelopeDescription envelope;
   SkinningMethod skinning = SkinningMethod::Linear;
   JawDescription jaw;
+  CollisionDescription collision;
   Eigen::Vector3d lateral = Eigen::Vector3d::UnitY();  // bones' X axes (roll reference)
   // Coil positions matching the rest meshes; when given, the rig starts bound to them.
   std::vector<std::pair<std::string, Eigen::Vector3d>> bind_pose_mm;

@@ -5,11 +5,14 @@ target_sources(emalive_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/envelope.cpp
   ${CMAKE_CURRENT_LIST_DIR}/hook.cpp
   ${CMAKE_CURRENT_LIST_DIR}/jaw_hinge.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/live_palate.cpp
   ${CMAKE_CURRENT_LIST_DIR}/nurbs_curve.cpp
   ${CMAKE_CURRENT_LIST_DIR}/rig.cpp
   ${CMAKE_CURRENT_LIST_DIR}/rig_description.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/signed_distance_field.cpp
   ${CMAKE_CURRENT_LIST_DIR}/skinning.cpp
   ${CMAKE_CURRENT_LIST_DIR}/spline_ik.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/tongue_collider.cpp
   ${CMAKE_CURRENT_LIST_DIR}/tri_mesh.cpp)
 # Procedural demo anatomy (pure geometry) for config/assets.
 target_sources(emalive_core PRIVATE

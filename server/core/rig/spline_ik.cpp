@@ -98,25 +98,31 @@ SplineIkChain::SplineIkChain(const Eigen::Matrix3Xd& rest_joints, const Eigen::V
 void SplineIkChain::solve(const ArcLengthPolyline& curve, BonePose* out) const {
   const int bones = boneCount();
   const bool fit = settings_.stretch == StretchMode::FitCurve;
-  // KeepLength: joint fractions scaled so that the chain keeps its rest length (Blender's
-  // maxScale = totLength / splineLen); used only to see whether a bone starts on the curve.
-  const double curve_length = curve.length();
-  const double frac_scale = fit || curve_length <= 0.0 ? 1.0 : total_length_ / curve_length;
   Eigen::Matrix3d inherited = Eigen::Matrix3d::Identity();  // rotation change of the parents
   Eigen::Vector3d prev_tail = curve.pointAtFraction(0.0);
+  // KeepLength: the arc-length fraction reached by the previous tail (Blender's
+  // state->curve_position); it exceeds 1 once the chain overruns the curve end.
+  double position = 0.0;
   int segment = 0;
   for (int i = 0; i < bones; ++i) {
     const BonePose& rest = rest_[i];
     BonePose& pose = out[i];
     const Eigen::Matrix3d fk = inherited * rest.rotation;
-    const double start = fractions_[i] * frac_scale;
     pose.head = prev_tail;
+    // Blender's tail_blend_fac: the share of the bone still on the curve. A bone overrunning the
+    // end turns only that share of the way towards its sphere intersection; one starting past
+    // the end follows its parent rigidly.
+    double blend = 1.0;
     if (fit) {
-      pose.tail = curve.pointAtFraction(fractions_[i + 1]);
-    } else if (start < 1.0) {
+      pose.tail = parameters_.empty() ? curve.pointAtFraction(fractions_[i + 1])
+                                      : curve.pointAtParameter(parameters_[i + 1]);
+    } else if (position < 1.0) {
       segment = curve.leaveSphere(pose.head, lengths_[i], segment, pose.tail);
+      const double end = curve.fractionOnSegment(segment, pose.tail);
+      if (end >= 1.0) blend = end > position ? (1.0 - position) / (end - position) : 0.0;
+      position = end;
     } else {
-      // Past the curve end: follow the parent rigidly.
+      blend = 0.0;
       pose.tail = pose.head + lengths_[i] * fk.col(1);
     }
     Eigen::Vector3d dir = pose.tail - pose.head;
@@ -124,7 +130,11 @@ void SplineIkChain::solve(const ArcLengthPolyline& curve, BonePose* out) const {
     const double sy = len / lengths_[i];
     if (len > 1e-12) {
       dir /= len;
-      const Eigen::Matrix3d d = shortestArc(fk.col(1), dir);
+      Eigen::Matrix3d d = shortestArc(fk.col(1), dir);
+      if (blend < 1.0) {
+        const Eigen::AngleAxisd aa(d);
+        d = Eigen::AngleAxisd(aa.angle() * blend, aa.axis()).toRotationMatrix();
+      }
       pose.rotation = d * fk;
       inherited = d * inherited;
     } else {
@@ -139,9 +149,17 @@ void SplineIkChain::solve(const ArcLengthPolyline& curve, BonePose* out) const {
         sxz = sy > 0.0 ? std::sqrt(std::pow(1.0 / sy, settings_.bulge)) : 1.0;
         break;
     }
-    pose.scale = Eigen::Vector3d(sxz, sy, sxz);
+    // Blender blends the constraint's scale with the unscaled pose by the same share.
+    pose.scale = Eigen::Vector3d::Ones() + blend * (Eigen::Vector3d(sxz, sy, sxz) - Eigen::Vector3d::Ones());
+    if (blend < 1.0) pose.tail = pose.head + pose.scale.y() * lengths_[i] * pose.rotation.col(1);
     prev_tail = pose.tail;
   }
+}
+
+void SplineIkChain::bindCurveParameters(const ArcLengthPolyline& rest) {
+  parameters_.clear();
+  if (!settings_.curve_parameter_joints) return;
+  for (double f : fractions_) parameters_.push_back(rest.parameterAtFraction(f));
 }
 
 Eigen::Matrix3Xd evenJointsOnCurve(const ArcLengthPolyline& curve, int bone_count) {

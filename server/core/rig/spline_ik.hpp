@@ -5,8 +5,10 @@
 //   curve, so the chain stretches with the curve.
 // - KeepLength ("None" Y scale): head_0 = curve start, then each tail is where the polyline leaves
 //   the sphere of the bone's rest length about its head; the chain may fall short of or overrun
-//   the curve end (overrun: the last segment is extended; bones starting past the end follow
-//   their parent rigidly).
+//   the curve end. Overrun as Blender: the tail is found on the last segment's line extended,
+//   the bone that crosses the end turns (and scales) only by the share (1 − s_head)/(s_tail −
+//   s_head) of it still on the curve (s = arc-length fraction, > 1 past the end), and bones
+//   starting past the end follow their parent rigidly.
 // Rotation: the shortest arc from the bone's inherited Y axis onto the new direction; roll is
 // inherited from the parent's change (curve tilt is not used). Y scale = |tail − head| / L_i; X/Z
 // scale by XzScaleMode. Joint fractions s_i are even divisions or cumulative rest-length fractions.
@@ -34,6 +36,11 @@ struct ChainSettings {
   XzScaleMode xz_scale = XzScaleMode::None;
   double bulge = 1.0;           // exponent of the volume-preserving mode
   bool even_divisions = true;   // joint fractions j/N, else cumulative rest lengths / total
+  // Not Blender (false = Blender): FitCurve joints at fixed curve parameters (each rest joint's
+  // parameter on the tessellation) instead of arc-length fractions. A joint then follows the
+  // curve point the hooks move, so a stretch between two coils does not shift the joints under
+  // the others (Blender spreads it over the whole chain). Needs bindCurveParameters().
+  bool curve_parameter_joints = false;
 };
 
 // A bone's pose (or rest) in the head frame: axes are the columns of `rotation` (Y along the
@@ -66,12 +73,15 @@ class SplineIkChain {
 
   // Poses the chain on `curve`; out must hold boneCount() entries. Allocation-free.
   void solve(const ArcLengthPolyline& curve, BonePose* out) const;
+  // For curve_parameter_joints: records the joints' parameters on the rest tessellation.
+  void bindCurveParameters(const ArcLengthPolyline& rest);
 
  private:
   ChainSettings settings_;
   std::vector<BonePose> rest_;
   std::vector<double> lengths_;
   std::vector<double> fractions_;
+  std::vector<double> parameters_;  // curve_parameter_joints: joint i at pointAtParameter(p_i)
   double total_length_ = 0.0;
 };
 

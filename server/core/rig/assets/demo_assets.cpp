@@ -473,4 +473,11 @@ DemoAssets makeDemoAssets() {
   return a;
 }
 
+RigDescription defaultRigDescription(const DemoAssets& assets) {
+  RigDescription d = assets.rig;
+  d.collision = CollisionDescription{};
+  d.collision.enabled = true;
+  return d;
+}
+
 }  // namespace emalive::core::rig::assets

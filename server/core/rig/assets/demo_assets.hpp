@@ -22,6 +22,9 @@ struct DemoAssets {
 };
 
 DemoAssets makeDemoAssets();
+// The default rig (config/rigs/mngu0.json, the rig of `emalive serve`): the demo rig with
+// collision against the maxilla and the mandible, CollisionDescription's defaults.
+RigDescription defaultRigDescription(const DemoAssets& assets);
 
 // The pieces, for tests.
 RigDescription demoRigDescription();

@@ -23,8 +23,9 @@ int main(int argc, char** argv) {
   const fs::path config = argc == 2 ? fs::path(argv[1]) : fs::path(EMALIVE_CONFIG_DIR);
   try {
     const assets::DemoAssets a = assets::makeDemoAssets();
-    // Check the rig builds (every vertex enveloped) before writing anything.
-    Rig rig(a.rig, a.tongue);
+    // Check the rig builds (every vertex enveloped, the collision fields) before writing anything.
+    const RigDescription rig_description = assets::defaultRigDescription(a);
+    Rig rig(rig_description, a.tongue, a.maxilla, a.mandible);
     fs::create_directories(config / "assets");
     fs::create_directories(config / "rigs");
     auto write = [&](const char* name, const TriMesh& m) {
@@ -37,7 +38,7 @@ int main(int argc, char** argv) {
     write("tongue.ply", a.tongue);
     write("maxilla.ply", a.maxilla);
     write("mandible.ply", a.mandible);
-    io::RigFile f{a.rig, "../assets/tongue.ply", "../assets/maxilla.ply", "../assets/mandible.ply"};
+    io::RigFile f{rig_description, "../assets/tongue.ply", "../assets/maxilla.ply", "../assets/mandible.ply"};
     std::ofstream(config / "rigs" / "mngu0.json") << io::writeRigFile(f);
     std::cout << (config / "rigs" / "mngu0.json").string() << "\n";
   } catch (const std::exception& e) {

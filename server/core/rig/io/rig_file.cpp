@@ -110,7 +110,8 @@ RigFile parseRigFile(std::string_view text, const std::string& file) {
   const Parser p(file);
   p.object(root, "(top level)");
   p.onlyKeys(root, "", {"format", "version", "units", "comment", "meshes", "curve", "hooks",
-                        "chain", "envelope", "skinning", "jaw", "lateral", "bind_pose"});
+                        "chain", "envelope", "skinning", "jaw", "collision", "lateral",
+                        "bind_pose"});
   if (p.string(p.required(root, "", "format"), "format") != "emalive-rig")
     p.fail("format", "\"emalive-rig\"", &root["format"]);
   if (p.integer(p.required(root, "", "version"), "version", 1, 1000) != 1)
@@ -172,7 +173,7 @@ RigFile parseRigFile(std::string_view text, const std::string& file) {
 
   if (const Json* cj = p.optional(root, "chain")) {
     const Json& c = p.object(*cj, "chain");
-    p.onlyKeys(c, "chain", {"bones", "stretch", "xz_scale", "bulge", "even_divisions"});
+    p.onlyKeys(c, "chain", {"bones", "stretch", "xz_scale", "bulge", "even_divisions", "joints"});
     if (const Json* j = p.optional(c, "bones")) d.chain.bone_count = p.integer(*j, "chain.bones", 1, 256);
     if (const Json* j = p.optional(c, "stretch")) {
       auto m = stretchModeFromName(p.string(*j, "chain.stretch"));
@@ -187,6 +188,12 @@ RigFile parseRigFile(std::string_view text, const std::string& file) {
     if (const Json* j = p.optional(c, "bulge")) d.chain.bulge = p.number(*j, "chain.bulge");
     if (const Json* j = p.optional(c, "even_divisions"))
       d.chain.even_divisions = p.boolean(*j, "chain.even_divisions");
+    if (const Json* j = p.optional(c, "joints")) {
+      const std::string joints = p.string(*j, "chain.joints");
+      if (joints != "arc_length" && joints != "curve_parameter")
+        p.fail("chain.joints", "arc_length (Blender) or curve_parameter", j);
+      d.chain.curve_parameter_joints = joints == "curve_parameter";
+    }
   }
 
   if (const Json* ej = p.optional(root, "envelope")) {
@@ -243,6 +250,44 @@ RigFile parseRigFile(std::string_view text, const std::string& file) {
       if (const Json* j = p.optional(jaw, "axis")) d.jaw.axis = p.vec3(*j, "jaw.axis");
       if (const Json* j = p.optional(jaw, "min_arc_deg")) d.jaw.min_arc_deg = p.number(*j, "jaw.min_arc_deg");
     }
+  }
+  if (const Json* cj = p.optional(root, "collision")) {
+    const Json& c = p.object(*cj, "collision");
+    p.onlyKeys(c, "collision", {"enabled", "meshes", "margin_mm", "falloff_mm", "rings",
+                                "ring_decay", "voxel_mm", "reach_mm", "keep_rest_contact"});
+    CollisionDescription& cd = d.collision;
+    cd.enabled = true;  // a collision section means collision unless it says otherwise
+    if (const Json* j = p.optional(c, "enabled")) cd.enabled = p.boolean(*j, "collision.enabled");
+    if (const Json* j = p.optional(c, "meshes")) {
+      if (!j->is_array() || j->empty())
+        p.fail("collision.meshes", "a non-empty array of \"maxilla\" and/or \"mandible\"", j);
+      cd.maxilla = cd.mandible = false;
+      for (std::size_t i = 0; i < j->size(); ++i) {
+        const std::string at = "collision.meshes[" + std::to_string(i) + "]";
+        const std::string m = p.string((*j)[i], at);
+        if (m == "maxilla") cd.maxilla = true;
+        else if (m == "mandible") cd.mandible = true;
+        else p.fail(at, "\"maxilla\" or \"mandible\"", &(*j)[i]);
+        if (cd.enabled && (m == "maxilla" ? out.maxilla_mesh : out.mandible_mesh).empty())
+          p.fail(at, "a mesh named in meshes." + m, &(*j)[i]);
+      }
+    } else if (cd.enabled) {  // default: every rigid mesh the file has
+      cd.maxilla = !out.maxilla_mesh.empty();
+      cd.mandible = !out.mandible_mesh.empty();
+      if (!cd.maxilla && !cd.mandible)
+        p.fail("collision", "meshes.maxilla or meshes.mandible to collide with", nullptr);
+    }
+    auto num = [&](const char* key, double& field) {
+      if (const Json* j = p.optional(c, key)) field = p.number(*j, std::string("collision.") + key);
+    };
+    num("margin_mm", cd.margin_mm);
+    num("falloff_mm", cd.falloff_mm);
+    num("ring_decay", cd.ring_decay);
+    num("voxel_mm", cd.voxel_mm);
+    num("reach_mm", cd.reach_mm);
+    if (const Json* j = p.optional(c, "rings")) cd.rings = p.integer(*j, "collision.rings", 0, 16);
+    if (const Json* j = p.optional(c, "keep_rest_contact"))
+      cd.keep_rest_contact = p.boolean(*j, "collision.keep_rest_contact");
   }
   if (const Json* j = p.optional(root, "lateral")) d.lateral = p.vec3(*j, "lateral");
   if (const Json* bj = p.optional(root, "bind_pose")) {
@@ -344,6 +389,7 @@ std::string writeRigFile(const RigFile& f) {
   chain["xz_scale"] = std::string(xzScaleModeName(d.chain.xz_scale));
   chain["bulge"] = d.chain.bulge;
   chain["even_divisions"] = d.chain.even_divisions;
+  if (d.chain.curve_parameter_joints) chain["joints"] = "curve_parameter";
   j["chain"] = chain;
   OJson env;
   env["radius_head_mm"] = d.envelope.radius_head_mm;
@@ -369,6 +415,23 @@ std::string writeRigFile(const RigFile& f) {
     jaw["axis"] = v3(d.jaw.axis);
     jaw["min_arc_deg"] = d.jaw.min_arc_deg;
     j["jaw"] = jaw;
+  }
+  if (d.collision.enabled) {
+    const CollisionDescription& c = d.collision;
+    OJson col;
+    col["enabled"] = true;
+    OJson names = OJson::array();
+    if (c.maxilla) names.push_back("maxilla");
+    if (c.mandible) names.push_back("mandible");
+    col["meshes"] = names;
+    col["margin_mm"] = c.margin_mm;
+    col["falloff_mm"] = c.falloff_mm;
+    col["rings"] = c.rings;
+    col["ring_decay"] = c.ring_decay;
+    col["voxel_mm"] = c.voxel_mm;
+    col["reach_mm"] = c.reach_mm;
+    col["keep_rest_contact"] = c.keep_rest_contact;
+    j["collision"] = col;
   }
   j["lateral"] = v3(d.lateral);
   OJson bind = OJson::object();
@@ -444,7 +507,7 @@ LoadedRig loadRigFile(const std::filesystem::path& path) {
 
 Rig makeRig(const LoadedRig& loaded, const std::string& file_name) {
   try {
-    return Rig(loaded.file.rig, loaded.tongue);
+    return Rig(loaded.file.rig, loaded.tongue, loaded.maxilla, loaded.mandible);
   } catch (const RigError& e) {
     throw FormatError::inFile(file_name, "a rig whose envelopes and hooks fit its meshes", e.what());
   }

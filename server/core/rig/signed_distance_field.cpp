@@ -1,0 +1,392 @@
+#include "server/core/rig/signed_distance_field.hpp"
+
+#include "server/core/rig/rig_error.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numeric>
+
+namespace emalive::core::rig {
+
+namespace {
+
+using V3 = Eigen::Vector3d;
+
+// Closest feature of a triangle: its interior, an edge (ab, bc, ca) or a vertex (a, b, c).
+enum Feature { kFace, kEdgeAB, kEdgeBC, kEdgeCA, kVertA, kVertB, kVertC };
+
+// Closest point on triangle abc to p and the feature it lies on (Ericson, Real-Time Collision
+// Detection, 5.1.5: Voronoi regions by barycentric tests).
+V3 closestOnTriangle(const V3& p, const V3& a, const V3& b, const V3& c, Feature& f) {
+  const V3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return f = kVertA, a;
+  const V3 bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return f = kVertB, b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return f = kEdgeAB, a + (d1 / (d1 - d3)) * ab;
+  const V3 cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return f = kVertC, c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return f = kEdgeCA, a + (d2 / (d2 - d6)) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return f = kEdgeBC, b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
+  const double denom = 1.0 / (va + vb + vc);
+  return f = kFace, a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+int findRoot(std::vector<int>& parent, int v) {
+  while (parent[v] != v) v = parent[v] = parent[parent[v]];
+  return v;
+}
+
+// The mesh prepared for distance and sign queries (set-up only).
+struct Surface {
+  std::vector<V3> p;
+  std::vector<Eigen::Vector3i> tri;  // non-degenerate triangles
+  std::vector<V3> face_n;            // unit face normals
+  std::vector<std::array<V3, 3>> edge_n;        // edge pseudo-normals (ab, bc, ca)
+  std::vector<std::array<bool, 3>> edge_rim;    // open-sheet rim edges
+  std::vector<V3> vert_n;            // angle-weighted vertex pseudo-normals
+  std::vector<char> vert_rim;        // vertex on an open-sheet rim
+  std::vector<int> comp;             // component per triangle
+  std::vector<char> comp_closed;
+  std::vector<std::vector<int>> comp_tris;
+
+  // Closest point of triangle t to q.
+  V3 closest(int t, const V3& q) const {
+    Feature f;
+    return closestOnTriangle(q, p[tri[t].x()], p[tri[t].y()], p[tri[t].z()], f);
+  }
+
+  // +1 outside, -1 inside, by the pseudo-normal of t's feature closest to q (open sheets).
+  float sign(int t, const V3& q) const {
+    Feature f;
+    const Eigen::Vector3i& v = tri[t];
+    const V3 c = closestOnTriangle(q, p[v.x()], p[v.y()], p[v.z()], f);
+    V3 n;
+    bool rim = false;
+    switch (f) {
+      case kFace: n = face_n[t]; break;
+      case kEdgeAB: n = edge_n[t][0], rim = edge_rim[t][0]; break;
+      case kEdgeBC: n = edge_n[t][1], rim = edge_rim[t][1]; break;
+      case kEdgeCA: n = edge_n[t][2], rim = edge_rim[t][2]; break;
+      case kVertA: n = vert_n[v.x()], rim = vert_rim[v.x()]; break;
+      case kVertB: n = vert_n[v.y()], rim = vert_rim[v.y()]; break;
+      default: n = vert_n[v.z()], rim = vert_rim[v.z()]; break;
+    }
+    if (rim) return 1.0f;
+    return (q - c).dot(n) < 0 ? -1.0f : 1.0f;
+  }
+};
+
+Surface prepare(const TriMesh& mesh) {
+  Surface s;
+  const int nv = mesh.vertexCount();
+  s.p.resize(nv);
+  for (int v = 0; v < nv; ++v) s.p[v] = mesh.positions_mm.col(v).cast<double>();
+  for (int t = 0; t < mesh.triangleCount(); ++t) {
+    const Eigen::Vector3i v = mesh.triangles.col(t);
+    const V3 n = (s.p[v.y()] - s.p[v.x()]).cross(s.p[v.z()] - s.p[v.x()]);
+    if (n.norm() < 1e-12) continue;  // degenerate: no normal, no area
+    s.tri.push_back(v);
+    s.face_n.push_back(n.normalized());
+  }
+  const int nt = static_cast<int>(s.tri.size());
+  if (nt == 0) throw RigError("signed distance field: the mesh has no non-degenerate triangle");
+
+  // Components: vertices joined by triangles.
+  std::vector<int> parent(nv);
+  std::iota(parent.begin(), parent.end(), 0);
+  for (const auto& v : s.tri) {
+    parent[findRoot(parent, v.y())] = findRoot(parent, v.x());
+    parent[findRoot(parent, v.z())] = findRoot(parent, v.x());
+  }
+  std::vector<int> comp_of_root(nv, -1);
+  int comps = 0;
+  s.comp.resize(nt);
+  for (int t = 0; t < nt; ++t) {
+    const int r = findRoot(parent, s.tri[t].x());
+    if (comp_of_root[r] < 0) comp_of_root[r] = comps++;
+    s.comp[t] = comp_of_root[r];
+  }
+  s.comp_closed.assign(comps, 1);
+
+  // Edges: (min, max) key, triangle, slot; sorted so that equal edges are adjacent.
+  struct EdgeRef {
+    std::uint64_t key;
+    int t, slot;
+  };
+  std::vector<EdgeRef> edges;
+  edges.reserve(3 * nt);
+  for (int t = 0; t < nt; ++t)
+    for (int e = 0; e < 3; ++e) {
+      const std::uint64_t a = s.tri[t][e], b = s.tri[t][(e + 1) % 3];
+      edges.push_back({std::min(a, b) << 32 | std::max(a, b), t, e});
+    }
+  std::sort(edges.begin(), edges.end(),
+            [](const EdgeRef& x, const EdgeRef& y) { return x.key < y.key; });
+  s.edge_n.resize(nt);
+  s.edge_rim.assign(nt, {false, false, false});
+  std::vector<char> edge_single(edges.size(), 0);
+  for (std::size_t i = 0; i < edges.size();) {
+    std::size_t j = i;
+    V3 n = V3::Zero();
+    while (j < edges.size() && edges[j].key == edges[i].key) n += s.face_n[edges[j++].t];
+    if (j - i != 2) s.comp_closed[s.comp[edges[i].t]] = 0;
+    for (std::size_t k = i; k < j; ++k) {
+      s.edge_n[edges[k].t][edges[k].slot] = n;
+      edge_single[k] = j - i == 1;
+    }
+    i = j;
+  }
+  s.vert_rim.assign(nv, 0);
+  for (std::size_t k = 0; k < edges.size(); ++k)
+    if (edge_single[k] && !s.comp_closed[s.comp[edges[k].t]]) {
+      const EdgeRef& e = edges[k];
+      s.edge_rim[e.t][e.slot] = true;
+      s.vert_rim[s.tri[e.t][e.slot]] = 1;
+      s.vert_rim[s.tri[e.t][(e.slot + 1) % 3]] = 1;
+    }
+  s.vert_n.assign(nv, V3::Zero());
+  for (int t = 0; t < nt; ++t)
+    for (int e = 0; e < 3; ++e) {
+      const V3& a = s.p[s.tri[t][e]];
+      const V3 u = s.p[s.tri[t][(e + 1) % 3]] - a, w = s.p[s.tri[t][(e + 2) % 3]] - a;
+      const double angle = std::atan2(u.cross(w).norm(), u.dot(w));
+      s.vert_n[s.tri[t][e]] += angle * s.face_n[t];
+    }
+
+  s.comp_tris.resize(comps);
+  for (int t = 0; t < nt; ++t) s.comp_tris[s.comp[t]].push_back(t);
+  return s;
+}
+
+}  // namespace
+
+SignedDistanceField::SignedDistanceField(const TriMesh& mesh, const SdfOptions& o) {
+  if (!(o.voxel_mm > 0) || !std::isfinite(o.voxel_mm))
+    throw RigError("signed distance field: voxel_mm must be > 0");
+  if (!(o.padding_mm >= 0)) throw RigError("signed distance field: padding_mm must be >= 0");
+  const Surface s = prepare(mesh);
+  const int nt = static_cast<int>(s.tri.size());
+  const int comps = static_cast<int>(s.comp_closed.size());
+  components_ = comps;
+  closed_components_ = static_cast<int>(std::count(s.comp_closed.begin(), s.comp_closed.end(), 1));
+
+  Eigen::AlignedBox3d box;
+  for (const V3& q : s.p) box.extend(q);
+  box.min().array() -= o.padding_mm;
+  box.max().array() += o.padding_mm;
+  if ((o.clip_min_mm.array() <= o.clip_max_mm.array()).all())
+    box = box.intersection(Eigen::AlignedBox3d(o.clip_min_mm, o.clip_max_mm));
+  if (box.isEmpty()) throw RigError("signed distance field: the clip box misses the mesh");
+  const V3 size = box.sizes();
+  const double h = o.voxel_mm;
+  long nodes = 1;
+  int dims[3];
+  for (int a = 0; a < 3; ++a) {
+    dims[a] = std::max(2, static_cast<int>(std::ceil(size[a] / h)) + 1);
+    nodes *= dims[a];
+    if (nodes > o.max_nodes)
+      throw RigError("signed distance field: grid of more than " + std::to_string(o.max_nodes) +
+                     " nodes (voxel_mm " + std::to_string(h) + " too fine for the mesh)");
+  }
+  nx_ = dims[0], ny_ = dims[1], nz_ = dims[2];
+  origin_ = box.min().cast<float>();
+  voxel_ = static_cast<float>(h);
+  inv_voxel_ = 1.0f / voxel_;
+  cell_diagonal_ = std::sqrt(3.0f) * voxel_;  // bound used by fartherThan (see there)
+  const V3 o0 = box.min();
+  auto node = [&](int i, int j, int k) { return V3(o0.x() + i * h, o0.y() + j * h, o0.z() + k * h); };
+
+  // Closest triangle (of `tris`) and distance per node: exact within ~2 voxels of each
+  // triangle, then closest-triangle propagation by fast sweeping: each node tries the closest
+  // triangles of its 3 upwind face neighbours, in the 8 diagonal sweep orders, twice. A node
+  // within 2 voxels already has its exact closest triangle (it lies in the grown box of every
+  // triangle that near) and is skipped.
+  std::vector<double> dist(nodes);
+  std::vector<int> closest(nodes);
+  auto closestField = [&](const std::vector<int>& tris, auto&& distanceTo) {
+    std::fill(dist.begin(), dist.end(), std::numeric_limits<double>::infinity());
+    std::fill(closest.begin(), closest.end(), -1);
+    for (int t : tris) {
+      Eigen::AlignedBox3d tb;
+      for (int e = 0; e < 3; ++e) tb.extend(s.p[s.tri[t][e]]);
+      int lo[3], hi[3];
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::max(0, static_cast<int>(std::floor((tb.min()[a] - o0[a]) / h)) - 2);
+        hi[a] = std::min(dims[a] - 1, static_cast<int>(std::ceil((tb.max()[a] - o0[a]) / h)) + 2);
+      }
+      for (int k = lo[2]; k <= hi[2]; ++k)
+        for (int j = lo[1]; j <= hi[1]; ++j)
+          for (int i = lo[0]; i <= hi[0]; ++i) {
+            const long n = index(i, j, k);
+            const double d = distanceTo(t, node(i, j, k));
+            if (d < dist[n]) dist[n] = d, closest[n] = t;
+          }
+    }
+    for (int pass = 0; pass < 2; ++pass)
+      for (int dirs = 0; dirs < 8; ++dirs) {
+        const int di = dirs & 1 ? -1 : 1, dj = dirs & 2 ? -1 : 1, dk = dirs & 4 ? -1 : 1;
+        for (int k = dk > 0 ? 0 : nz_ - 1; k >= 0 && k < nz_; k += dk)
+          for (int j = dj > 0 ? 0 : ny_ - 1; j >= 0 && j < ny_; j += dj)
+            for (int i = di > 0 ? 0 : nx_ - 1; i >= 0 && i < nx_; i += di) {
+              const long n = index(i, j, k);
+              if (dist[n] <= 2.0 * h) continue;
+              for (int m = 1; m < 8; m <<= 1) {
+                const int a = i - (m & 1 ? di : 0), b = j - (m & 2 ? dj : 0), c = k - (m & 4 ? dk : 0);
+                if (a < 0 || a >= nx_ || b < 0 || b >= ny_ || c < 0 || c >= nz_) continue;
+                const int t = closest[index(a, b, c)];
+                if (t < 0 || t == closest[n]) continue;
+                const double d = distanceTo(t, node(i, j, k));
+                if (d < dist[n]) dist[n] = d, closest[n] = t;
+              }
+            }
+      }
+  };
+
+  // 1. Inside masks. Closed components: exact by ray parity along the grid's x lines
+  // (lines nudged off the nodes by a tiny odd offset so that they miss edges and vertices).
+  std::vector<std::uint8_t> inside_count(nodes, 0);
+  std::vector<int> inside_owner(nodes, -1);
+  const double ey = 1.2345e-5 * h, ez = 2.7183e-5 * h;
+  std::vector<std::pair<long, double>> hits;  // (line k·ny + j, crossing x)
+  for (int c = 0; c < comps; ++c) {
+    if (!s.comp_closed[c]) continue;
+    hits.clear();
+    for (int t : s.comp_tris[c]) {
+      const V3 &a = s.p[s.tri[t].x()], &b = s.p[s.tri[t].y()], &e = s.p[s.tri[t].z()];
+      const double det = (b.y() - a.y()) * (e.z() - a.z()) - (b.z() - a.z()) * (e.y() - a.y());
+      if (std::abs(det) < 1e-18) continue;  // parallel to the lines
+      const int j0 = std::max(0, static_cast<int>(std::ceil((std::min({a.y(), b.y(), e.y()}) - o0.y() - ey) / h)));
+      const int j1 = std::min(ny_ - 1, static_cast<int>(std::floor((std::max({a.y(), b.y(), e.y()}) - o0.y() - ey) / h)));
+      const int k0 = std::max(0, static_cast<int>(std::ceil((std::min({a.z(), b.z(), e.z()}) - o0.z() - ez) / h)));
+      const int k1 = std::min(nz_ - 1, static_cast<int>(std::floor((std::max({a.z(), b.z(), e.z()}) - o0.z() - ez) / h)));
+      for (int k = k0; k <= k1; ++k)
+        for (int j = j0; j <= j1; ++j) {
+          const double qy = o0.y() + j * h + ey - a.y(), qz = o0.z() + k * h + ez - a.z();
+          const double u = (qy * (e.z() - a.z()) - qz * (e.y() - a.y())) / det;
+          const double v = ((b.y() - a.y()) * qz - (b.z() - a.z()) * qy) / det;
+          if (u < 0 || v < 0 || u + v > 1) continue;
+          hits.push_back({static_cast<long>(k) * ny_ + j, a.x() + u * (b.x() - a.x()) + v * (e.x() - a.x())});
+        }
+    }
+    std::sort(hits.begin(), hits.end());
+    for (std::size_t i = 0; i < hits.size();) {
+      std::size_t end = i;
+      while (end < hits.size() && hits[end].first == hits[i].first) ++end;
+      std::size_t next = i;  // first crossing beyond the node
+      for (int x = 0; x < nx_; ++x) {
+        const double nxp = o0.x() + x * h;
+        while (next < end && hits[next].second < nxp) ++next;
+        if ((next - i) % 2 == 1) {
+          const long n = hits[i].first * nx_ + x;
+          if (inside_count[n] < 255) ++inside_count[n];
+          inside_owner[n] = c;
+        }
+      }
+      i = end;
+    }
+  }
+  // Open sheets: the solid behind them. A node is inside when, of the sheet's triangles, the
+  // closest one's closest feature has it behind (pseudo-normal; rim features count as outside).
+  auto plain = [&](int t, const V3& q) { return (q - s.closest(t, q)).norm(); };
+  for (int c = 0; c < comps; ++c) {
+    if (s.comp_closed[c]) continue;
+    closestField(s.comp_tris[c], plain);
+    for (int k = 0; k < nz_; ++k)
+      for (int j = 0; j < ny_; ++j)
+        for (int i = 0; i < nx_; ++i) {
+          const long n = index(i, j, k);
+          if (closest[n] < 0 || s.sign(closest[n], node(i, j, k)) > 0) continue;
+          if (inside_count[n] < 255) ++inside_count[n];
+          inside_owner[n] = c;
+        }
+  }
+  // Is q (on a triangle of component c) inside another component's solid? Nearest node's mask.
+  auto insideOther = [&](const V3& q, int c) {
+    const V3 g = (q - o0) / h;
+    const int i = static_cast<int>(std::floor(g.x() + 0.5)), j = static_cast<int>(std::floor(g.y() + 0.5)),
+              k = static_cast<int>(std::floor(g.z() + 0.5));
+    if (i < 0 || j < 0 || k < 0 || i >= nx_ || j >= ny_ || k >= nz_) return false;
+    const long n = index(i, j, k);
+    return inside_count[n] >= 2 || (inside_count[n] == 1 && inside_owner[n] != c);
+  };
+  // The union's surface: the triangles, less the parts inside another closed component (a
+  // tooth root in the gum, a sheet's rim tucked into the ridge). A triangle with all three
+  // vertices inside another component is dropped; for the rest, a closest point inside another
+  // component does not count.
+  std::vector<int> surface;
+  for (int t = 0; t < nt; ++t) {
+    bool all = true;
+    for (int e = 0; e < 3 && all; ++e) all = insideOther(s.p[s.tri[t][e]], s.comp[t]);
+    if (!all) surface.push_back(t);
+  }
+  if (surface.empty()) throw RigError("signed distance field: every triangle is buried");
+  buried_triangles_ = nt - static_cast<int>(surface.size());
+  auto exposed = [&](int t, const V3& q) {
+    const V3 c = s.closest(t, q);
+    return insideOther(c, s.comp[t]) ? std::numeric_limits<double>::infinity() : (q - c).norm();
+  };
+  closestField(surface, exposed);
+
+  // Signs from the masks.
+  values_.resize(nodes);
+  for (long n = 0; n < nodes; ++n) {
+    const float sign = inside_count[n] > 0 ? -1.0f : 1.0f;
+    values_[n] = sign * (closest[n] < 0 ? std::numeric_limits<float>::max() : static_cast<float>(dist[n]));
+  }
+}
+
+bool SignedDistanceField::sample(const Eigen::Vector3f& p, float& distance_mm,
+                                 Eigen::Vector3f& gradient) const {
+  if (values_.empty()) return false;
+  const Eigen::Vector3f g = (p - origin_) * inv_voxel_;
+  // Written so that NaN fails too.
+  if (!(g.x() >= 0.0f && g.y() >= 0.0f && g.z() >= 0.0f && g.x() <= float(nx_ - 1) &&
+        g.y() <= float(ny_ - 1) && g.z() <= float(nz_ - 1)))
+    return false;
+  const int i = std::min(static_cast<int>(g.x()), nx_ - 2);
+  const int j = std::min(static_cast<int>(g.y()), ny_ - 2);
+  const int k = std::min(static_cast<int>(g.z()), nz_ - 2);
+  const float fx = g.x() - i, fy = g.y() - j, fz = g.z() - k;
+  const long sx = 1, sy = nx_, sz = static_cast<long>(nx_) * ny_;
+  const float* c = values_.data() + index(i, j, k);
+  const float c000 = c[0], c100 = c[sx], c010 = c[sy], c110 = c[sx + sy];
+  const float c001 = c[sz], c101 = c[sx + sz], c011 = c[sy + sz], c111 = c[sx + sy + sz];
+  // Along x first, then y, then z; the gradient is the interpolant's exact derivative.
+  const float x00 = c000 + fx * (c100 - c000), x10 = c010 + fx * (c110 - c010);
+  const float x01 = c001 + fx * (c101 - c001), x11 = c011 + fx * (c111 - c011);
+  const float y0 = x00 + fy * (x10 - x00), y1 = x01 + fy * (x11 - x01);
+  distance_mm = y0 + fz * (y1 - y0);
+  const float dx0 = (c100 - c000) + fy * ((c110 - c010) - (c100 - c000));
+  const float dx1 = (c101 - c001) + fy * ((c111 - c011) - (c101 - c001));
+  gradient.x() = (dx0 + fz * (dx1 - dx0)) * inv_voxel_;
+  gradient.y() = ((x10 - x00) + fz * ((x11 - x01) - (x10 - x00))) * inv_voxel_;
+  gradient.z() = (y1 - y0) * inv_voxel_;
+  return true;
+}
+
+bool SignedDistanceField::fartherThan(const Eigen::Vector3f& p, float threshold_mm) const {
+  if (values_.empty()) return true;
+  const Eigen::Vector3f g = (p - origin_) * inv_voxel_;
+  if (!(g.x() >= 0.0f && g.y() >= 0.0f && g.z() >= 0.0f && g.x() <= float(nx_ - 1) &&
+        g.y() <= float(ny_ - 1) && g.z() <= float(nz_ - 1)))
+    return true;
+  // The interpolant is at least the smallest of its cell's 8 corners; node values are distances
+  // (1-Lipschitz), so each corner is within a cell diagonal of the nearest node's value.
+  const int i = static_cast<int>(g.x() + 0.5f), j = static_cast<int>(g.y() + 0.5f),
+            k = static_cast<int>(g.z() + 0.5f);
+  return values_[index(i, j, k)] - cell_diagonal_ > threshold_mm;
+}
+
+}  // namespace emalive::core::rig

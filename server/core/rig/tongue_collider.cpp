@@ -1,0 +1,211 @@
+#include "server/core/rig/tongue_collider.hpp"
+
+#include "server/core/rig/rig_error.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace emalive::core::rig {
+
+namespace {
+// CSR lists from (vertex, item) pairs.
+void buildCsr(int n, std::vector<std::pair<int, int>>& pairs, std::vector<int>& start,
+              std::vector<int>& items) {
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  start.assign(n + 1, 0);
+  for (const auto& pr : pairs) ++start[pr.first + 1];
+  for (int v = 0; v < n; ++v) start[v + 1] += start[v];
+  items.resize(pairs.size());
+  for (std::size_t i = 0; i < pairs.size(); ++i) items[i] = pairs[i].second;
+}
+}  // namespace
+
+TongueCollider::TongueCollider(const TriMesh& tongue, SignedDistanceField head_field,
+                               SignedDistanceField mandible_field,
+                               const CollisionSettings& settings)
+    : head_(std::move(head_field)),
+      mandible_(std::move(mandible_field)),
+      settings_(settings),
+      vertex_count_(tongue.vertexCount()),
+      triangles_(tongue.triangles) {
+  if (!(settings_.margin_mm >= 0) || !(settings_.falloff_mm >= 0) || settings_.rings < 0 ||
+      !(settings_.ring_decay >= 0 && settings_.ring_decay < 1))
+    throw RigError("collision: margin and falloff must be >= 0, rings >= 0, decay in [0, 1)");
+  const int n = vertex_count_;
+  std::vector<std::pair<int, int>> rings, faces;
+  for (int t = 0; t < triangles_.cols(); ++t)
+    for (int e = 0; e < 3; ++e) {
+      const int a = triangles_(e, t), b = triangles_((e + 1) % 3, t);
+      rings.push_back({a, b});
+      rings.push_back({b, a});
+      faces.push_back({a, t});
+    }
+  buildCsr(n, rings, ring_start_, ring_);
+  buildCsr(n, faces, face_start_, face_);
+  push_.assign(n, 0.0f);
+  disp_.assign(n, Eigen::Vector3f::Zero());
+  own_.assign(n, 0);
+  mark_.assign(n, 0);
+  new_normal_.assign(n, Eigen::Vector3f::Zero());
+  margin_.assign(n, static_cast<float>(settings_.margin_mm));
+  falloff_.assign(n, static_cast<float>(settings_.falloff_mm));
+  if (settings_.keep_rest_contact) {
+    // Per vertex, from its rest distance d0 (the mandible at its rest place, T = identity):
+    //  - d0 ≥ margin + falloff: unchanged;
+    //  - 0 ≤ d0 < margin + falloff: margin min(margin, d0 / 2), falloff d0 − that margin, so the
+    //    push starts only when the vertex comes closer than at rest and never lets it in;
+    //  - d0 < 0 (inside at rest): margin d0, hard clamp: never deeper than at rest.
+    const Eigen::Matrix3f I = Eigen::Matrix3f::Identity();
+    const float m = static_cast<float>(settings_.margin_mm), w = static_cast<float>(settings_.falloff_mm);
+    for (int v = 0; v < n; ++v) {
+      float d0;
+      Eigen::Vector3f dir;
+      if (!lookup(tongue.positions_mm.col(v), I, Eigen::Vector3f::Zero(), I, d0, dir) || d0 >= m + w) continue;
+      if (d0 >= 0.0f) {
+        margin_[v] = std::min(m, 0.5f * d0);
+        falloff_[v] = std::min(w, d0 - margin_[v]);
+      } else {
+        margin_[v] = d0;
+        falloff_[v] = 0.0f;
+      }
+    }
+  }
+  moved_.reserve(n);
+  frontier_.reserve(n);
+  next_.reserve(n);
+  normal_set_.reserve(n);
+}
+
+float TongueCollider::clampedPush(float d, float m, float w) const {
+  if (d >= m + w) return 0.0f;
+  if (w <= 0.0f || d <= m - w) return m - d;
+  const float s = d - (m - w);
+  return m + s * s / (4.0f * w) - d;
+}
+
+bool TongueCollider::lookup(const Eigen::Vector3f& p, const Eigen::Matrix3f& R_mh,
+                            const Eigen::Vector3f& t_mh, const Eigen::Matrix3f& R_hm, float& d,
+                            Eigen::Vector3f& dir) const {
+  const float reach = static_cast<float>(settings_.margin_mm + settings_.falloff_mm);
+  bool found = false;
+  float dh;
+  Eigen::Vector3f g;
+  if (!head_.fartherThan(p, reach) && head_.sample(p, dh, g) && dh < reach) {
+    d = dh, dir = g, found = true;
+  }
+  const Eigen::Vector3f q = R_mh * p + t_mh;
+  if (!mandible_.fartherThan(q, reach) && mandible_.sample(q, dh, g) && dh < reach &&
+      (!found || dh < d)) {
+    d = dh, dir = R_hm * g, found = true;
+  }
+  if (!found) return false;
+  const float len = dir.norm();
+  if (!(len > 1e-6f)) return false;  // flat spot of the field (medial axis): no direction
+  dir /= len;
+  return true;
+}
+
+Eigen::Vector3f TongueCollider::faceNormalSum(int v, const Eigen::Matrix3Xf& pos, bool before) const {
+  auto at = [&](int u) -> Eigen::Vector3f {
+    Eigen::Vector3f p = pos.col(u);
+    if (before && (mark_[u] & 1)) p -= disp_[u];
+    return p;
+  };
+  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+  for (int f = face_start_[v]; f < face_start_[v + 1]; ++f) {
+    const int t = face_[f];
+    const Eigen::Vector3f a = at(triangles_(0, t));
+    sum += (at(triangles_(1, t)) - a).cross(at(triangles_(2, t)) - a);
+  }
+  return sum;
+}
+
+CollisionStats TongueCollider::apply(const Eigen::Isometry3d& T_head_mandible,
+                                     Eigen::Matrix3Xf& pos, Eigen::Matrix3Xf& normals) {
+  CollisionStats stats;
+  if (pos.cols() != vertex_count_ || normals.cols() != vertex_count_) return stats;
+  const Eigen::Matrix3f R_hm = T_head_mandible.linear().cast<float>();
+  const Eigen::Matrix3f R_mh = R_hm.transpose();
+  const Eigen::Vector3f t_mh = -(R_mh * T_head_mandible.translation().cast<float>());
+
+  // 1-2. Own contacts. The push goes along the gradient; where the field bends (corners, near
+  // a medial axis) one step may fall short, so up to kSteps re-samples correct it towards the
+  // same target distance d' = f(d₀).
+  constexpr int kSteps = 4;
+  frontier_.clear();
+  for (int v = 0; v < vertex_count_; ++v) {
+    float d;
+    Eigen::Vector3f dir;
+    if (!lookup(pos.col(v), R_mh, t_mh, R_hm, d, dir)) continue;
+    const float a = clampedPush(d, margin_[v], falloff_[v]);
+    if (!(a > 0.0f)) continue;
+    stats.max_penetration_mm = std::max(stats.max_penetration_mm, std::min(0.0f, margin_[v]) - d);
+    const float target = d + a;
+    Eigen::Vector3f disp = a * dir;
+    for (int step = 1; step < kSteps; ++step) {
+      float d1;
+      Eigen::Vector3f dir1;
+      if (!lookup(pos.col(v) + disp, R_mh, t_mh, R_hm, d1, dir1) || d1 >= target - 0.02f) break;
+      disp += (target - d1) * dir1;
+    }
+    disp_[v] = disp, push_[v] = disp.norm(), own_[v] = 1;
+    frontier_.push_back(v);
+  }
+  stats.pushed_vertices = static_cast<int>(frontier_.size());
+  if (frontier_.empty()) return stats;
+  moved_ = frontier_;
+  for (int v : moved_) mark_[v] = 1;
+
+  // 3. Propagation, ring by ring.
+  const float decay = static_cast<float>(settings_.ring_decay);
+  for (int r = 0; r < settings_.rings && decay > 0.0f; ++r) {
+    next_.clear();
+    for (int v : frontier_) {
+      const float carried = decay * push_[v];
+      for (int k = ring_start_[v]; k < ring_start_[v + 1]; ++k) {
+        const int u = ring_[k];
+        if (carried <= push_[u]) continue;
+        // A contact vertex keeps its own direction (only its amount rises); others take the
+        // pusher's displacement, scaled.
+        disp_[u] = own_[u] ? Eigen::Vector3f(disp_[u] * (carried / push_[u])) : Eigen::Vector3f(decay * disp_[v]);
+        push_[u] = carried;
+        if (!(mark_[u] & 1)) {
+          mark_[u] = 1;
+          moved_.push_back(u);
+          next_.push_back(u);
+        }
+      }
+    }
+    std::swap(frontier_, next_);
+  }
+  for (int v : moved_) pos.col(v) += disp_[v];
+  stats.moved_vertices = static_cast<int>(moved_.size());
+
+  // 4. Normals of the moved vertices and their 1-ring.
+  normal_set_.clear();
+  for (int v : moved_)
+    for (int k = ring_start_[v] - 1; k < ring_start_[v + 1]; ++k) {
+      const int u = k < ring_start_[v] ? v : ring_[k];
+      if (mark_[u] & 2) continue;
+      mark_[u] |= 2;
+      normal_set_.push_back(u);
+    }
+  for (int v : normal_set_) {
+    const Eigen::Vector3f before = faceNormalSum(v, pos, true), after = faceNormalSum(v, pos, false);
+    const float lb = before.norm(), la = after.norm();
+    Eigen::Vector3f n = normals.col(v);
+    if (lb > 0.0f && la > 0.0f) n += after / la - before / lb;
+    const float len = n.norm();
+    new_normal_[v] = len > 1e-12f ? Eigen::Vector3f(n / len) : Eigen::Vector3f(normals.col(v));
+  }
+  for (int v : normal_set_) normals.col(v) = new_normal_[v];
+
+  // Reset the scratch over what was touched.
+  for (int v : normal_set_) mark_[v] = 0;
+  for (int v : moved_) push_[v] = 0.0f, disp_[v].setZero(), own_[v] = 0, mark_[v] = 0;
+  return stats;
+}
+
+}  // namespace emalive::core::rig
