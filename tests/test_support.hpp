@@ -3,10 +3,15 @@
 // `emalive` binary.
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <string>
+#include <vector>
 
 namespace emalive::test {
 
@@ -43,6 +48,38 @@ class TempDir {
  private:
   std::filesystem::path path_;
 };
+
+// The whole file (binary); empty when it cannot be read.
+inline std::string readFileBytes(const std::filesystem::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
+// s as one POSIX shell word.
+inline std::string shellQuote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+struct CliResult {
+  int code = -1;  // exit status; -1 when killed by a signal
+  std::string out, err;
+};
+
+// Runs the built `emalive` with these arguments (no shell interpretation of them); stdout and
+// stderr go through files in dir.
+inline CliResult runEmalive(const std::filesystem::path& dir, const std::vector<std::string>& args) {
+  std::string cmd = shellQuote(emaliveBinary().string());
+  for (const auto& a : args) cmd += " " + shellQuote(a);
+  const auto out = dir / "stdout.txt", err = dir / "stderr.txt";
+  cmd += " >" + shellQuote(out.string()) + " 2>" + shellQuote(err.string());
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, readFileBytes(out), readFileBytes(err)};
+}
+inline CliResult runEmalive(const TempDir& dir, const std::vector<std::string>& args) {
+  return runEmalive(dir.path(), args);
+}
 
 }  // namespace emalive::test
 

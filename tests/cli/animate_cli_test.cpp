@@ -24,17 +24,6 @@ namespace {
 
 using nlohmann::json;
 
-struct CliResult {
-  int code = -1;
-  std::string err;
-};
-
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 std::string slurp(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::stringstream ss;
@@ -44,14 +33,8 @@ std::string slurp(const std::filesystem::path& p) {
 
 // Runs a shell command (which redirects its own stdout) with stderr captured.
 CliResult runCommand(const std::filesystem::path& err, const std::string& cmd) {
-  const int status = std::system((cmd + " 2>" + quote(err.string())).c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(err)};
-}
-
-CliResult run(const std::filesystem::path& dir, const std::vector<std::string>& args) {
-  std::string cmd = quote(emaliveBinary().string());
-  for (const auto& a : args) cmd += " " + quote(a);
-  return runCommand(dir / "stderr.txt", cmd + " >/dev/null");
+  const int status = std::system((cmd + " 2>" + shellQuote(err.string())).c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, "", slurp(err)};
 }
 
 // A .glb split into its JSON and BIN chunks (asserting the container is well formed).
@@ -159,7 +142,7 @@ class AnimateCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new TempDir;
-    const CliResult r = run(dir_->path(), {"simulate", (*dir_ / "s").string(), "--seconds", "2", "--seed", "5"});
+    const CliResult r = runEmalive(dir_->path(), {"simulate", (*dir_ / "s").string(), "--seconds", "2", "--seed", "5"});
     ASSERT_EQ(r.code, 0) << r.err;
   }
   static void TearDownTestSuite() {
@@ -174,7 +157,7 @@ TempDir* AnimateCli::dir_ = nullptr;
 
 TEST_F(AnimateCli, PosToGlbHasOneMorphTargetPerFrameAtItsTimeStamp) {
   const auto out = tmp_ / "s.glb";
-  const CliResult r = run(tmp_.path(), {"animate", session("0001.truth.pos"), out.string(), "--bind-samples", "1"});
+  const CliResult r = runEmalive(tmp_.path(), {"animate", session("0001.truth.pos"), out.string(), "--bind-samples", "1"});
   ASSERT_EQ(r.code, 0) << r.err;
   const Glb g = readGlb(out);
   const json& d = g.doc;
@@ -234,7 +217,7 @@ TEST_F(AnimateCli, PosToGlbHasOneMorphTargetPerFrameAtItsTimeStamp) {
 TEST_F(AnimateCli, AmpToPlySequenceCoversEverySampleAndStartsAtTheBindPose) {
   const auto out = tmp_ / "frames";
   const CliResult r =
-      run(tmp_.path(), {"animate", session("0001.amp"), out.string() + "/", "--rate", "0", "--bind-samples", "1"});
+      runEmalive(tmp_.path(), {"animate", session("0001.amp"), out.string() + "/", "--rate", "0", "--bind-samples", "1"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("400 frames"), std::string::npos) << r.err;
   const auto rows = readFramesCsv(out / "frames.csv");
@@ -272,10 +255,10 @@ TEST_F(AnimateCli, AmpAndItsTruthGiveNearlyTheSameTongue) {
     file = (sourceDir() / "config/rigs" / file.get<std::string>()).lexically_normal().string();
   std::ofstream(tmp_ / "rig.json") << rig.dump();
   const std::string rig_file = (tmp_ / "rig.json").string();
-  const CliResult a = run(tmp_.path(), {"animate", session("0001.amp"), (tmp_ / "a").string() + "/", "--rate", "20",
+  const CliResult a = runEmalive(tmp_.path(), {"animate", session("0001.amp"), (tmp_ / "a").string() + "/", "--rate", "20",
                                         "--no-hinge-fit", "--rig", rig_file});
   ASSERT_EQ(a.code, 0) << a.err;
-  const CliResult t = run(tmp_.path(), {"animate", session("0001.truth.pos"), (tmp_ / "t").string() + "/", "--rate",
+  const CliResult t = runEmalive(tmp_.path(), {"animate", session("0001.truth.pos"), (tmp_ / "t").string() + "/", "--rate",
                                         "20", "--no-hinge-fit", "--rig", rig_file});
   ASSERT_EQ(t.code, 0) << t.err;
   const auto rows = readFramesCsv(tmp_ / "a" / "frames.csv");
@@ -293,7 +276,7 @@ TEST_F(AnimateCli, AmpAndItsTruthGiveNearlyTheSameTongue) {
 
 TEST_F(AnimateCli, ObjSequence) {
   const auto out = tmp_ / "obj";
-  const CliResult r = run(tmp_.path(), {"animate", session("0001.truth.pos"), out.string() + "/", "--obj", "--rate", "10"});
+  const CliResult r = runEmalive(tmp_.path(), {"animate", session("0001.truth.pos"), out.string() + "/", "--obj", "--rate", "10"});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto rows = readFramesCsv(out / "frames.csv");
   ASSERT_EQ(rows.size(), 20u);
@@ -315,18 +298,18 @@ TEST_F(AnimateCli, ThreeJsGltfLoaderPlaysTheAnimation) {
                  << " (set EMALIVE_THREE_DIR, or run web-client/scripts/build.sh) or no node";
   const auto glb = tmp_ / "s.glb";
   const auto seq = tmp_ / "seq";
-  ASSERT_EQ(run(tmp_.path(), {"animate", session("0001.truth.pos"), glb.string(), "--rate", "25"}).code, 0);
-  ASSERT_EQ(run(tmp_.path(), {"animate", session("0001.truth.pos"), seq.string() + "/", "--rate", "25"}).code, 0);
+  ASSERT_EQ(runEmalive(tmp_.path(), {"animate", session("0001.truth.pos"), glb.string(), "--rate", "25"}).code, 0);
+  ASSERT_EQ(runEmalive(tmp_.path(), {"animate", session("0001.truth.pos"), seq.string() + "/", "--rate", "25"}).code, 0);
   const auto rows = readFramesCsv(seq / "frames.csv");
   ASSERT_EQ(rows.size(), 50u);
   const std::size_t frame = 37;
   std::ostringstream time;
   time.precision(17);
   time << rows[frame].time_s;
-  const CliResult r = runCommand(tmp_ / "node.txt", "node " + quote((sourceDir() / "tests/cli/animate_threejs_check.mjs").string()) +
-                                                        " " + quote(three_dir) + " " + quote(glb.string()) + " " +
+  const CliResult r = runCommand(tmp_ / "node.txt", "node " + shellQuote((sourceDir() / "tests/cli/animate_threejs_check.mjs").string()) +
+                                                        " " + shellQuote(three_dir) + " " + shellQuote(glb.string()) + " " +
                                                         std::to_string(frame) + " " + time.str() + " > " +
-                                                        quote((tmp_ / "out.json").string()));
+                                                        shellQuote((tmp_ / "out.json").string()));
   ASSERT_EQ(r.code, 0) << r.err;
   const json out = json::parse(slurp(tmp_ / "out.json"));
   const int v = restTongue().vertexCount();
@@ -355,11 +338,11 @@ TEST_F(AnimateCli, BlenderImportsTheGlb) {
   if (!std::filesystem::exists("/usr/bin/blender") && std::system("blender --version >/dev/null 2>&1") != 0)
     GTEST_SKIP() << "blender not installed (Debian package 'blender'); skipping the Blender import check";
   const auto glb = tmp_ / "b.glb";
-  ASSERT_EQ(run(tmp_.path(), {"animate", session("0001.truth.pos"), glb.string(), "--rate", "10"}).code, 0);
+  ASSERT_EQ(runEmalive(tmp_.path(), {"animate", session("0001.truth.pos"), glb.string(), "--rate", "10"}).code, 0);
   const CliResult r = runCommand(tmp_ / "blender_err.txt",
                                  "blender -b --factory-startup --python " +
-                                     quote((sourceDir() / "tests/cli/animate_blender_check.py").string()) + " -- " +
-                                     quote(glb.string()) + " 1 > " + quote((tmp_ / "blender.txt").string()));
+                                     shellQuote((sourceDir() / "tests/cli/animate_blender_check.py").string()) + " -- " +
+                                     shellQuote(glb.string()) + " 1 > " + shellQuote((tmp_ / "blender.txt").string()));
   const std::string text = slurp(tmp_ / "blender.txt");
   ASSERT_EQ(r.code, 0) << r.err << text;
   std::map<std::string, std::pair<int, int>> objects;
@@ -388,29 +371,29 @@ TEST_F(AnimateCli, BlenderImportsTheGlb) {
 
 TEST_F(AnimateCli, BadInputsNameWhatIsWrong) {
   // Missing input: data error naming the file.
-  CliResult r = run(tmp_.path(), {"animate", (tmp_ / "nope.pos").string(), (tmp_ / "o.glb").string()});
+  CliResult r = runEmalive(tmp_.path(), {"animate", (tmp_ / "nope.pos").string(), (tmp_ / "o.glb").string()});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("nope.pos"), std::string::npos) << r.err;
   // Unknown output kind: usage error naming it.
-  r = run(tmp_.path(), {"animate", session("0001.truth.pos"), (tmp_ / "o.fbx").string()});
+  r = runEmalive(tmp_.path(), {"animate", session("0001.truth.pos"), (tmp_ / "o.fbx").string()});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("o.fbx"), std::string::npos) << r.err;
   // Input that is no session file.
   std::ofstream(tmp_ / "junk.xyz") << "not a sweep\n";
-  r = run(tmp_.path(), {"animate", (tmp_ / "junk.xyz").string(), (tmp_ / "o.glb").string()});
+  r = runEmalive(tmp_.path(), {"animate", (tmp_ / "junk.xyz").string(), (tmp_ / "o.glb").string()});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("junk.xyz"), std::string::npos) << r.err;
   // --obj with a .glb, a malformed --map item, a --map naming an unknown rig sensor.
-  r = run(tmp_.path(), {"animate", session("0001.truth.pos"), (tmp_ / "o.glb").string(), "--obj"});
+  r = runEmalive(tmp_.path(), {"animate", session("0001.truth.pos"), (tmp_ / "o.glb").string(), "--obj"});
   EXPECT_EQ(r.code, 2);
-  r = run(tmp_.path(), {"animate", session("0001.truth.pos"), (tmp_ / "o.glb").string(), "--map", "T1"});
+  r = runEmalive(tmp_.path(), {"animate", session("0001.truth.pos"), (tmp_ / "o.glb").string(), "--map", "T1"});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("RIG=SESSION"), std::string::npos) << r.err;
-  r = run(tmp_.path(), {"animate", session("0001.truth.pos"), (tmp_ / "o.glb").string(), "--map", "T9=T1"});
+  r = runEmalive(tmp_.path(), {"animate", session("0001.truth.pos"), (tmp_ / "o.glb").string(), "--map", "T9=T1"});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("'T9'"), std::string::npos) << r.err;
   // --bind-from outside the session.
-  r = run(tmp_.path(), {"animate", session("0001.truth.pos"), (tmp_ / "o.glb").string(), "--bind-from", "400"});
+  r = runEmalive(tmp_.path(), {"animate", session("0001.truth.pos"), (tmp_ / "o.glb").string(), "--bind-from", "400"});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--bind-from"), std::string::npos) << r.err;
 }
@@ -418,21 +401,21 @@ TEST_F(AnimateCli, BadInputsNameWhatIsWrong) {
 TEST_F(AnimateCli, SessionWithOtherSensorNamesNeedsAMap) {
   // An AG501-greek-layout session names its tongue coils TT/TD/TB and has no jaw coil.
   const auto sim = tmp_ / "greek";
-  ASSERT_EQ(run(tmp_.path(), {"simulate", sim.string(), "--seconds", "1", "--layout", "ag501-greek"}).code, 0);
+  ASSERT_EQ(runEmalive(tmp_.path(), {"simulate", sim.string(), "--seconds", "1", "--layout", "ag501-greek"}).code, 0);
   const std::string pos = (sim / "0001.truth.pos").string();
-  CliResult r = run(tmp_.path(), {"animate", pos, (tmp_ / "g.glb").string()});
+  CliResult r = runEmalive(tmp_.path(), {"animate", pos, (tmp_ / "g.glb").string()});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("'T3'"), std::string::npos) << r.err;  // the rig's first sensor
   EXPECT_NE(r.err.find("--map"), std::string::npos) << r.err;
-  r = run(tmp_.path(), {"animate", pos, (tmp_ / "g.glb").string(), "--map", "T1=TT,T2=TD,T3=TB"});
+  r = runEmalive(tmp_.path(), {"animate", pos, (tmp_ / "g.glb").string(), "--map", "T1=TT,T2=TD,T3=TB"});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("'jaw'"), std::string::npos) << r.err;
-  r = run(tmp_.path(), {"animate", pos, (tmp_ / "g").string() + "/", "--map", "T1=TT,T2=TD,T3=TB,jaw=-", "--rate", "0"});
+  r = runEmalive(tmp_.path(), {"animate", pos, (tmp_ / "g").string() + "/", "--map", "T1=TT,T2=TD,T3=TB,jaw=-", "--rate", "0"});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto rows = readFramesCsv(tmp_ / "g" / "frames.csv");
   EXPECT_GT(rows.size(), 100u);
   for (const CsvRow& row : rows) EXPECT_EQ(row.jaw_angle_deg, 0.0);  // jaw held at rest
-  r = run(tmp_.path(), {"animate", pos, (tmp_ / "g.glb").string(), "--map", "T1=XX"});
+  r = runEmalive(tmp_.path(), {"animate", pos, (tmp_ / "g.glb").string(), "--map", "T1=XX"});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("'XX'"), std::string::npos) << r.err;
 }
@@ -443,7 +426,7 @@ TEST(AnimateRealData, Ag501GreekSweepWithAMap) {
   EMALIVE_REQUIRE_SHARED_FILE("ag501-greek/0021.pos");
   TempDir tmp;
   const auto out = tmp / "g";
-  const CliResult r = run(tmp.path(), {"animate", (sharedDataDir() / "ag501-greek/0021.pos").string(), out.string() + "/",
+  const CliResult r = runEmalive(tmp.path(), {"animate", (sharedDataDir() / "ag501-greek/0021.pos").string(), out.string() + "/",
                                        "--layout", "ag501-greek", "--map", "T1=TT,T2=TD,T3=TB,jaw=-", "--rate", "10"});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto rows = readFramesCsv(out / "frames.csv");

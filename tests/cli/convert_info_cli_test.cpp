@@ -15,30 +15,6 @@
 namespace emalive::test {
 namespace {
 
-struct CliResult {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-CliResult run(const TempDir& dir, const std::vector<std::string>& args) {
-  std::string cmd = quote(emaliveBinary().string());
-  for (const auto& a : args) cmd += " " + quote(a);
-  auto out = dir / "stdout.txt", err = dir / "stderr.txt";
-  cmd += " >" + quote(out.string()) + " 2>" + quote(err.string());
-  int status = std::system(cmd.c_str());
-  CliResult r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = readBytes(out);
-  r.err = readBytes(err);
-  return r;
-}
-
 std::vector<std::string> lines(const std::string& text) {
   std::vector<std::string> v;
   std::istringstream in(text);
@@ -51,7 +27,7 @@ std::string shared(const char* rel) { return (sharedDataDir() / rel).string(); }
 TEST(CliInfo, DescribesTheRealAg501SweepInTheContractOrder) {
   EMALIVE_REQUIRE_SHARED_FILE("ag501-greek/0021.pos");
   TempDir dir;
-  CliResult r = run(dir, {"info", shared("ag501-greek/0021.pos")});
+  CliResult r = runEmalive(dir, {"info", shared("ag501-greek/0021.pos")});
   ASSERT_EQ(r.code, 0) << r.err;
   auto l = lines(r.out);
   ASSERT_GE(l.size(), 8u);
@@ -68,7 +44,7 @@ TEST(CliInfo, DescribesTheRealAg501SweepInTheContractOrder) {
 TEST(CliInfo, JsonHasTheSameFields) {
   EMALIVE_REQUIRE_SHARED_FILE("ag500-tapadm-demo/0001.amp");
   TempDir dir;
-  CliResult r = run(dir, {"info", "--json", shared("ag500-tapadm-demo/0001.amp")});
+  CliResult r = runEmalive(dir, {"info", "--json", shared("ag500-tapadm-demo/0001.amp")});
   ASSERT_EQ(r.code, 0) << r.err;
   auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["format"], "ag500-amp");
@@ -83,7 +59,7 @@ TEST(CliInfo, JsonHasTheSameFields) {
 TEST(CliInfo, CountsTextSamplesAndTakesARate) {
   EMALIVE_REQUIRE_SHARED_FILE("ag501-greek/0021.txt");
   TempDir dir;
-  CliResult r = run(dir, {"info", "--rate", "100", shared("ag501-greek/0021.txt")});
+  CliResult r = runEmalive(dir, {"info", "--rate", "100", shared("ag501-greek/0021.txt")});
   ASSERT_EQ(r.code, 0) << r.err;
   auto l = lines(r.out);
   ASSERT_GE(l.size(), 5u);
@@ -109,7 +85,7 @@ TEST(CliConvert, CopiesRealFilesByteForByte) {
                  Case{"ag501-greek/0021.pos", "a.txt", "ag501-greek/0021.txt"},
                  Case{"ag500-tapadm-demo/0001.amp", "b.amp", "ag500-tapadm-demo/0001.amp"},
                  Case{"ag500-tapadm-demo/0001.pos", "b.pos", "ag500-tapadm-demo/0001.pos"}}) {
-    CliResult r = run(dir, {"convert", shared(c.in), (dir / c.out).string()});
+    CliResult r = runEmalive(dir, {"convert", shared(c.in), (dir / c.out).string()});
     ASSERT_EQ(r.code, 0) << c.in << ": " << r.err;
     EXPECT_EQ(readBytes(dir / c.out), readBytes(shared(c.expect))) << c.in << " -> " << c.out;
   }
@@ -119,15 +95,15 @@ TEST(CliConvert, ChainsThroughEveryPositionFormatWithChannelsAndNames) {
   EMALIVE_REQUIRE_SHARED_FILE("ag501-greek/0021.pos");
   TempDir dir;
   std::string names = "HL,HR,TB,TD,TT,UL,LL,X8";
-  ASSERT_EQ(run(dir, {"convert", shared("ag501-greek/0021.pos"), (dir / "a.ema").string(), "--channels", "1-8",
+  ASSERT_EQ(runEmalive(dir, {"convert", shared("ag501-greek/0021.pos"), (dir / "a.ema").string(), "--channels", "1-8",
                       "--names", names}).code, 0);
-  ASSERT_EQ(run(dir, {"convert", (dir / "a.ema").string(), (dir / "b.est").string(), "--to", "est-ascii"}).code, 0);
-  ASSERT_EQ(run(dir, {"convert", (dir / "b.est").string(), (dir / "c.ema").string(), "--to", "est-be"}).code, 0);
-  ASSERT_EQ(run(dir, {"convert", (dir / "c.ema").string(), (dir / "d.bvh").string(), "--to", "bvh-single"}).code, 0);
-  ASSERT_EQ(run(dir, {"convert", (dir / "d.bvh").string(), (dir / "e.bvh").string()}).code, 0);
-  CliResult r = run(dir, {"convert", (dir / "e.bvh").string(), (dir / "f.pos").string()});
+  ASSERT_EQ(runEmalive(dir, {"convert", (dir / "a.ema").string(), (dir / "b.est").string(), "--to", "est-ascii"}).code, 0);
+  ASSERT_EQ(runEmalive(dir, {"convert", (dir / "b.est").string(), (dir / "c.ema").string(), "--to", "est-be"}).code, 0);
+  ASSERT_EQ(runEmalive(dir, {"convert", (dir / "c.ema").string(), (dir / "d.bvh").string(), "--to", "bvh-single"}).code, 0);
+  ASSERT_EQ(runEmalive(dir, {"convert", (dir / "d.bvh").string(), (dir / "e.bvh").string()}).code, 0);
+  CliResult r = runEmalive(dir, {"convert", (dir / "e.bvh").string(), (dir / "f.pos").string()});
   ASSERT_EQ(r.code, 0) << r.err;
-  CliResult info = run(dir, {"info", (dir / "e.bvh").string()});
+  CliResult info = runEmalive(dir, {"info", (dir / "e.bvh").string()});
   ASSERT_EQ(info.code, 0);
   EXPECT_NE(info.out.find("channel_names: HL,HR,TB,TD,TT,UL,LL,X8\n"), std::string::npos) << info.out;
   EXPECT_NE(info.out.find("rate_hz: 250\n"), std::string::npos);
@@ -157,9 +133,9 @@ TEST(CliConvert, ChainsThroughEveryPositionFormatWithChannelsAndNames) {
 TEST(CliConvert, AmplitudesToPositionsSolvesLikeTheSolveCommand) {
   EMALIVE_REQUIRE_SHARED_FILE("ag500-tapadm-demo/0001.amp");
   TempDir dir;
-  CliResult r = run(dir, {"convert", shared("ag500-tapadm-demo/0001.amp"), (dir / "x.pos").string()});
+  CliResult r = runEmalive(dir, {"convert", shared("ag500-tapadm-demo/0001.amp"), (dir / "x.pos").string()});
   ASSERT_EQ(r.code, 0) << r.err;
-  r = run(dir, {"solve", shared("ag500-tapadm-demo/0001.amp"), (dir / "s.pos").string()});
+  r = runEmalive(dir, {"solve", shared("ag500-tapadm-demo/0001.amp"), (dir / "s.pos").string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string converted = readBytes(dir / "x.pos");
   EXPECT_EQ(converted.size(), 250u * 84 * 4);
@@ -169,16 +145,16 @@ TEST(CliConvert, AmplitudesToPositionsSolvesLikeTheSolveCommand) {
 TEST(CliConvert, BadDataExitsOneNamingTheOffsetAndLeavesNoOutput) {
   TempDir dir;
   writeBytes(dir / "t.amp", std::string(288 * 2 + 7, '\0'));
-  CliResult r = run(dir, {"convert", (dir / "t.amp").string(), (dir / "o.amp").string()});
+  CliResult r = runEmalive(dir, {"convert", (dir / "t.amp").string(), (dir / "o.amp").string()});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("at byte 576"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "o.amp"));
   writeBytes(dir / "g.txt", "1 2 3 4 5 6 7\n1 2 3 4 5 6 x\n");
-  r = run(dir, {"convert", (dir / "g.txt").string(), (dir / "o.pos").string()});
+  r = runEmalive(dir, {"convert", (dir / "g.txt").string(), (dir / "o.pos").string()});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("g.txt line 2"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "o.pos"));  // removed after the failure
-  r = run(dir, {"info", (dir / "t.amp").string()});
+  r = runEmalive(dir, {"info", (dir / "t.amp").string()});
   EXPECT_EQ(r.code, 1);
 }
 
@@ -186,22 +162,22 @@ TEST(CliConvert, UsageErrorsExitTwo) {
   TempDir dir;
   writeBytes(dir / "p.txt", "1 2 3 4 5 6 7\n");
   auto p = (dir / "p.txt").string();
-  EXPECT_EQ(run(dir, {"convert", p, (dir / "o.pos").string(), "--to", "mp4"}).code, 2);
-  EXPECT_EQ(run(dir, {"convert", p}).code, 2);
-  EXPECT_EQ(run(dir, {"convert", p, (dir / "o.xyz").string()}).code, 2);
-  EXPECT_EQ(run(dir, {"convert", p, (dir / "o.pos").string(), "--channels", "0-3"}).code, 2);
-  EXPECT_EQ(run(dir, {"convert", p, (dir / "o.pos").string(), "--names", "A,B"}).code, 2);
-  EXPECT_EQ(run(dir, {"convert", p, (dir / "o.pos").string(), "--to", "ag500-pos"}).code, 2);
-  EXPECT_EQ(run(dir, {"convert", p, (dir / "o.amp").string()}).code, 2);
-  EXPECT_EQ(run(dir, {"convert", p, p}).code, 2);
-  EXPECT_EQ(run(dir, {"info"}).code, 2);
-  EXPECT_EQ(run(dir, {"info", p, "--from", "wav"}).code, 2);
-  EXPECT_EQ(run(dir, {"convert", "--help"}).code, 0);
-  EXPECT_EQ(run(dir, {"info", "--help"}).code, 0);
+  EXPECT_EQ(runEmalive(dir, {"convert", p, (dir / "o.pos").string(), "--to", "mp4"}).code, 2);
+  EXPECT_EQ(runEmalive(dir, {"convert", p}).code, 2);
+  EXPECT_EQ(runEmalive(dir, {"convert", p, (dir / "o.xyz").string()}).code, 2);
+  EXPECT_EQ(runEmalive(dir, {"convert", p, (dir / "o.pos").string(), "--channels", "0-3"}).code, 2);
+  EXPECT_EQ(runEmalive(dir, {"convert", p, (dir / "o.pos").string(), "--names", "A,B"}).code, 2);
+  EXPECT_EQ(runEmalive(dir, {"convert", p, (dir / "o.pos").string(), "--to", "ag500-pos"}).code, 2);
+  EXPECT_EQ(runEmalive(dir, {"convert", p, (dir / "o.amp").string()}).code, 2);
+  EXPECT_EQ(runEmalive(dir, {"convert", p, p}).code, 2);
+  EXPECT_EQ(runEmalive(dir, {"info"}).code, 2);
+  EXPECT_EQ(runEmalive(dir, {"info", p, "--from", "wav"}).code, 2);
+  EXPECT_EQ(runEmalive(dir, {"convert", "--help"}).code, 0);
+  EXPECT_EQ(runEmalive(dir, {"info", "--help"}).code, 0);
   // The one that works: 1 channel text to AG50x pos.
-  CliResult ok = run(dir, {"convert", p, (dir / "o.pos").string(), "--rate", "200"});
+  CliResult ok = runEmalive(dir, {"convert", p, (dir / "o.pos").string(), "--rate", "200"});
   EXPECT_EQ(ok.code, 0) << ok.err;
-  CliResult info = run(dir, {"info", (dir / "o.pos").string()});
+  CliResult info = runEmalive(dir, {"info", (dir / "o.pos").string()});
   EXPECT_NE(info.out.find("format: ag50x-pos\nchannels: 1\nrate_hz: 200\nsamples: 1\n"), std::string::npos) << info.out;
 }
 

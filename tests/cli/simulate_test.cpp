@@ -21,31 +21,11 @@
 namespace emalive::test {
 namespace {
 
-struct CliResult {
-  int code = -1;
-  std::string err;
-};
-
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 std::string slurp(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
-}
-
-CliResult run(const TempDir& dir, const std::vector<std::string>& args) {
-  std::string cmd = quote(emaliveBinary().string());
-  for (const auto& a : args) cmd += " " + quote(a);
-  const auto err = dir / "stderr.txt";
-  cmd += " >/dev/null 2>" + quote(err.string());
-  const int status = std::system(cmd.c_str());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(err)};
 }
 
 std::vector<std::vector<float>> readAmp(const std::filesystem::path& p) {
@@ -85,7 +65,7 @@ void expectAmplitudesAreTheModelOfTheTruth(const std::filesystem::path& dir, dou
 TEST(CliSimulate, WritesAmplitudesTruthLayoutAndSession) {
   TempDir dir;
   const auto out = dir / "s";
-  CliResult r = run(dir, {"simulate", out.string(), "--seconds", "3", "--seed", "4", "--noise", "0"});
+  CliResult r = runEmalive(dir, {"simulate", out.string(), "--seconds", "3", "--seed", "4", "--noise", "0"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(std::filesystem::file_size(out / "0001.amp"), 600u * 288u);
   EXPECT_EQ(std::filesystem::file_size(out / "0001.truth.pos"), 600u * 336u);
@@ -106,9 +86,9 @@ TEST(CliSimulate, WritesAmplitudesTruthLayoutAndSession) {
 
 TEST(CliSimulate, IsByteIdenticalForASeed) {
   TempDir dir;
-  ASSERT_EQ(run(dir, {"simulate", (dir / "a").string(), "--seconds", "2", "--seed", "9"}).code, 0);
-  ASSERT_EQ(run(dir, {"simulate", (dir / "b").string(), "--seconds", "2", "--seed", "9"}).code, 0);
-  ASSERT_EQ(run(dir, {"simulate", (dir / "c").string(), "--seconds", "2", "--seed", "10"}).code, 0);
+  ASSERT_EQ(runEmalive(dir, {"simulate", (dir / "a").string(), "--seconds", "2", "--seed", "9"}).code, 0);
+  ASSERT_EQ(runEmalive(dir, {"simulate", (dir / "b").string(), "--seconds", "2", "--seed", "9"}).code, 0);
+  ASSERT_EQ(runEmalive(dir, {"simulate", (dir / "c").string(), "--seconds", "2", "--seed", "10"}).code, 0);
   EXPECT_EQ(slurp(dir / "a/0001.amp"), slurp(dir / "b/0001.amp"));
   EXPECT_EQ(slurp(dir / "a/0001.truth.pos"), slurp(dir / "b/0001.truth.pos"));
   EXPECT_NE(slurp(dir / "a/0001.amp"), slurp(dir / "c/0001.amp"));
@@ -116,7 +96,7 @@ TEST(CliSimulate, IsByteIdenticalForASeed) {
 
 TEST(CliSimulate, NoiseHasTheRequestedDigits) {
   TempDir dir;
-  ASSERT_EQ(run(dir, {"simulate", (dir / "n").string(), "--seconds", "5", "--noise", "2.5"}).code, 0);
+  ASSERT_EQ(runEmalive(dir, {"simulate", (dir / "n").string(), "--seconds", "5", "--noise", "2.5"}).code, 0);
   const auto amp = readAmp(dir / "n/0001.amp");
   const auto pos = readPos(dir / "n/0001.truth.pos");
   const core::Ag500Model model;
@@ -133,27 +113,27 @@ TEST(CliSimulate, NoiseHasTheRequestedDigits) {
 
 TEST(CliSimulate, AcceptsLayoutsByNameAndFileAndRejectsBadOnes) {
   TempDir dir;
-  ASSERT_EQ(run(dir, {"simulate", (dir / "g").string(), "--seconds", "1", "--layout", "ag501-greek"}).code, 0);
+  ASSERT_EQ(runEmalive(dir, {"simulate", (dir / "g").string(), "--seconds", "1", "--layout", "ag501-greek"}).code, 0);
   EXPECT_EQ(core::layoutFromJson(slurp(dir / "g/layout.json"), "x").name, "ag501-greek");
-  ASSERT_EQ(run(dir, {"simulate", (dir / "f").string(), "--seconds", "1", "--layout", (dir / "g/layout.json").string()}).code, 0);
+  ASSERT_EQ(runEmalive(dir, {"simulate", (dir / "f").string(), "--seconds", "1", "--layout", (dir / "g/layout.json").string()}).code, 0);
   EXPECT_EQ(slurp(dir / "g/0001.amp"), slurp(dir / "f/0001.amp"));
-  CliResult r = run(dir, {"simulate", (dir / "x").string(), "--layout", "nosuchlayout"});
+  CliResult r = runEmalive(dir, {"simulate", (dir / "x").string(), "--layout", "nosuchlayout"});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("unknown layout"), std::string::npos);
   std::ofstream(dir / "bad.json") << R"({"channels":[{"name":"a","role":"nose","rest_position_mm":[0,0,0],"rest_axis":[1,0,0]}]})";
-  r = run(dir, {"simulate", (dir / "x").string(), "--layout", (dir / "bad.json").string()});
+  r = runEmalive(dir, {"simulate", (dir / "x").string(), "--layout", (dir / "bad.json").string()});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("channels[0].role"), std::string::npos) << r.err;
-  EXPECT_EQ(run(dir, {"simulate", (dir / "x").string(), "--map", "1:1"}).code, 2);
-  EXPECT_EQ(run(dir, {"simulate", (dir / "x").string(), "--kind", "dance"}).code, 2);
-  EXPECT_EQ(run(dir, {"simulate"}).code, 2);
+  EXPECT_EQ(runEmalive(dir, {"simulate", (dir / "x").string(), "--map", "1:1"}).code, 2);
+  EXPECT_EQ(runEmalive(dir, {"simulate", (dir / "x").string(), "--kind", "dance"}).code, 2);
+  EXPECT_EQ(runEmalive(dir, {"simulate"}).code, 2);
 }
 
 TEST(CliSimulate, FromPosSynthesisesTheRealAg501Sweep) {
   EMALIVE_REQUIRE_SHARED_FILE("ag501-greek/0021.pos");
   TempDir dir;
   const std::string src = (sharedDataDir() / "ag501-greek/0021.pos").string();
-  CliResult r = run(dir, {"simulate", "--from-pos", src, (dir / "g").string(), "--noise", "0", "--layout", "ag501-greek"});
+  CliResult r = runEmalive(dir, {"simulate", "--from-pos", src, (dir / "g").string(), "--noise", "0", "--layout", "ag501-greek"});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto session = nlohmann::json::parse(slurp(dir / "g/session.json"));
   EXPECT_EQ(session["rate_hz"], 250.0);
@@ -178,20 +158,20 @@ TEST(CliSimulate, FromPosSynthesisesTheRealAg501Sweep) {
     EXPECT_TRUE(std::isnan(truth[100][c].x_mm));
   }
   // A custom map and offset.
-  r = run(dir, {"simulate", "--from-pos", src, (dir / "m").string(), "--map", "5:1,3:2", "--offset", "0,40,50"});
+  r = runEmalive(dir, {"simulate", "--from-pos", src, (dir / "m").string(), "--map", "5:1,3:2", "--offset", "0,40,50"});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto t2 = readPos(dir / "m/0001.truth.pos");
   EXPECT_NEAR(t2[10][0].y_mm, source[10][4].y_mm + 40, 1e-4);
   EXPECT_NEAR(t2[10][1].z_mm, source[10][2].z_mm + 50, 1e-4);
   EXPECT_TRUE(std::isnan(t2[10][2].x_mm));
-  EXPECT_EQ(run(dir, {"simulate", "--from-pos", src, (dir / "m").string(), "--map", "5:1,3:1"}).code, 2);
-  EXPECT_EQ(run(dir, {"simulate", "--from-pos", src, (dir / "m").string(), "--map", "17:1"}).code, 2);
+  EXPECT_EQ(runEmalive(dir, {"simulate", "--from-pos", src, (dir / "m").string(), "--map", "5:1,3:1"}).code, 2);
+  EXPECT_EQ(runEmalive(dir, {"simulate", "--from-pos", src, (dir / "m").string(), "--map", "17:1"}).code, 2);
 }
 
 TEST(CliBiteplate, FindsTheSimulatedOcclusalFrame) {
   TempDir dir;
-  ASSERT_EQ(run(dir, {"simulate", (dir / "bp").string(), "--kind", "biteplate", "--seconds", "5", "--noise", "0"}).code, 0);
-  CliResult r = run(dir, {"biteplate", (dir / "bp/0001.truth.pos").string(), "--out", (dir / "hf.json").string()});
+  ASSERT_EQ(runEmalive(dir, {"simulate", (dir / "bp").string(), "--kind", "biteplate", "--seconds", "5", "--noise", "0"}).code, 0);
+  CliResult r = runEmalive(dir, {"biteplate", (dir / "bp/0001.truth.pos").string(), "--out", (dir / "hf.json").string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto hf = nlohmann::json::parse(slurp(dir / "hf.json"));
   EXPECT_EQ(hf["definition"], "biteplate");
@@ -202,16 +182,16 @@ TEST(CliBiteplate, FindsTheSimulatedOcclusalFrame) {
   EXPECT_EQ(hf["references"].size(), 4u);
   EXPECT_LT(hf["quality"]["plate_spread_mm"].get<double>(), 1e-3);
   // Usage errors: no plate roles in a speech layout, a reference as a plate sensor.
-  ASSERT_EQ(run(dir, {"simulate", (dir / "sp").string(), "--seconds", "1"}).code, 0);
-  EXPECT_EQ(run(dir, {"biteplate", (dir / "sp/0001.truth.pos").string(), "--out", (dir / "x.json").string()}).code, 2);
-  EXPECT_EQ(run(dir, {"biteplate", (dir / "sp/0001.truth.pos").string(), "--out", (dir / "x.json").string(), "--front", "7",
+  ASSERT_EQ(runEmalive(dir, {"simulate", (dir / "sp").string(), "--seconds", "1"}).code, 0);
+  EXPECT_EQ(runEmalive(dir, {"biteplate", (dir / "sp/0001.truth.pos").string(), "--out", (dir / "x.json").string()}).code, 2);
+  EXPECT_EQ(runEmalive(dir, {"biteplate", (dir / "sp/0001.truth.pos").string(), "--out", (dir / "x.json").string(), "--front", "7",
                       "--left", "2", "--right", "3"}).code, 2);
 }
 
 TEST(CliBiteplate, SolvesAmplitudeSweepsWithNoise) {
   TempDir dir;
-  ASSERT_EQ(run(dir, {"simulate", (dir / "bp").string(), "--kind", "biteplate", "--seconds", "4", "--noise", "1"}).code, 0);
-  CliResult r = run(dir, {"biteplate", (dir / "bp/0001.amp").string(), "--out", (dir / "hf.json").string()});
+  ASSERT_EQ(runEmalive(dir, {"simulate", (dir / "bp").string(), "--kind", "biteplate", "--seconds", "4", "--noise", "1"}).code, 0);
+  CliResult r = runEmalive(dir, {"biteplate", (dir / "bp/0001.amp").string(), "--out", (dir / "hf.json").string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto hf = nlohmann::json::parse(slurp(dir / "hf.json"));
   EXPECT_TRUE(hf["quality"]["solved_from_amplitudes"].get<bool>());
@@ -227,8 +207,8 @@ TEST(CliBiteplate, SolvesAmplitudeSweepsWithNoise) {
 
 TEST(CliPalate, TracesTheSimulatedPalateInTheHeadFrame) {
   TempDir dir;
-  ASSERT_EQ(run(dir, {"simulate", (dir / "pal").string(), "--kind", "palate", "--seconds", "24", "--noise", "0", "--seed", "3"}).code, 0);
-  CliResult r = run(dir, {"palate", (dir / "pal/0001.truth.pos").string(), "--sensor", "1", "--out", (dir / "p.json").string()});
+  ASSERT_EQ(runEmalive(dir, {"simulate", (dir / "pal").string(), "--kind", "palate", "--seconds", "24", "--noise", "0", "--seed", "3"}).code, 0);
+  CliResult r = runEmalive(dir, {"palate", (dir / "pal/0001.truth.pos").string(), "--sensor", "1", "--out", (dir / "p.json").string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto pj = nlohmann::json::parse(slurp(dir / "p.json"));
   EXPECT_EQ(pj["format"], "emalive-palate");
@@ -246,9 +226,9 @@ TEST(CliPalate, TracesTheSimulatedPalateInTheHeadFrame) {
   EXPECT_LT(worst, 0.15);
   EXPECT_GT(pj["points_mm"].size(), 40u);
   // With a bite-plate head frame instead: the contour comes out in occlusal coordinates.
-  ASSERT_EQ(run(dir, {"simulate", (dir / "bp").string(), "--kind", "biteplate", "--seconds", "2", "--noise", "0", "--seed", "3"}).code, 0);
-  ASSERT_EQ(run(dir, {"biteplate", (dir / "bp/0001.truth.pos").string(), "--out", (dir / "hf.json").string()}).code, 0);
-  r = run(dir, {"palate", (dir / "pal/0001.truth.pos").string(), "--sensor", "1", "--out", (dir / "p2.json").string(),
+  ASSERT_EQ(runEmalive(dir, {"simulate", (dir / "bp").string(), "--kind", "biteplate", "--seconds", "2", "--noise", "0", "--seed", "3"}).code, 0);
+  ASSERT_EQ(runEmalive(dir, {"biteplate", (dir / "bp/0001.truth.pos").string(), "--out", (dir / "hf.json").string()}).code, 0);
+  r = runEmalive(dir, {"palate", (dir / "pal/0001.truth.pos").string(), "--sensor", "1", "--out", (dir / "p2.json").string(),
                 "--head-frame", (dir / "hf.json").string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto p2 = nlohmann::json::parse(slurp(dir / "p2.json"));
@@ -262,8 +242,8 @@ TEST(CliPalate, TracesTheSimulatedPalateInTheHeadFrame) {
   for (const auto& p : p2["points_mm"]) best = std::min(best, (Eigen::Vector3d(p[0], p[1], p[2]) - expected).norm());
   EXPECT_LT(best, 0.6);  // resampled at 1 mm along a rotated x grid: the nearest point is within half a step
   // Errors: a reference coil as the trace sensor; a channel outside the sweep.
-  EXPECT_EQ(run(dir, {"palate", (dir / "pal/0001.truth.pos").string(), "--sensor", "7", "--out", (dir / "x.json").string()}).code, 2);
-  EXPECT_EQ(run(dir, {"palate", (dir / "pal/0001.truth.pos").string(), "--sensor", "13", "--out", (dir / "x.json").string()}).code, 2);
+  EXPECT_EQ(runEmalive(dir, {"palate", (dir / "pal/0001.truth.pos").string(), "--sensor", "7", "--out", (dir / "x.json").string()}).code, 2);
+  EXPECT_EQ(runEmalive(dir, {"palate", (dir / "pal/0001.truth.pos").string(), "--sensor", "13", "--out", (dir / "x.json").string()}).code, 2);
 }
 
 }  // namespace

@@ -24,32 +24,9 @@ namespace {
 using core::Vec3;
 using core::Vec6;
 
-struct CliResult {
-  int code = -1;
-  std::string err;
-};
-
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 std::string readBytes(const std::filesystem::path& p) {
   std::ifstream f(p, std::ios::binary);
   return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-}
-
-CliResult run(const TempDir& dir, const std::vector<std::string>& args) {
-  std::string cmd = quote(emaliveBinary().string());
-  for (const auto& a : args) cmd += " " + quote(a);
-  const auto err = dir / "stderr.txt";
-  cmd += " >/dev/null 2>" + quote(err.string());
-  const int status = std::system(cmd.c_str());
-  CliResult r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = readBytes(err);
-  return r;
 }
 
 std::vector<protocol::PosRecord> readPos(const std::filesystem::path& p) {
@@ -85,7 +62,7 @@ TEST(SolveCli, OutputIsIdenticalForAnyThreadCountAndMatchesTheTruth) {
   std::string first;
   for (const char* threads : {"1", "3", "12"}) {
     const auto out = dir / (std::string("out") + threads + ".pos");
-    const CliResult r = run(dir, {"solve", (dir / "in.amp").string(), out.string(), "--threads", threads});
+    const CliResult r = runEmalive(dir, {"solve", (dir / "in.amp").string(), out.string(), "--threads", threads});
     ASSERT_EQ(r.code, 0) << r.err;
     const std::string bytes = readBytes(out);
     if (first.empty()) {
@@ -121,7 +98,7 @@ TEST(SolveCli, NonFiniteAndDeadChannelsAreMarkedMissingWithNaNPoses) {
     for (int k = 0; k < 6; ++k) v[s * 72 + 6 * 4 + k] = 0;  // channel 5: dead
   }
   std::ofstream(dir / "bad.amp", std::ios::binary).write(reinterpret_cast<const char*>(v.data()), v.size() * 4);
-  const CliResult r = run(dir, {"solve", (dir / "bad.amp").string(), (dir / "out.pos").string()});
+  const CliResult r = runEmalive(dir, {"solve", (dir / "bad.amp").string(), (dir / "out.pos").string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto pos = readPos(dir / "out.pos");
   ASSERT_EQ(pos.size(), 50u * 12);
@@ -142,9 +119,9 @@ TEST(SolveCli, CalibrationFactorsAndPolarityComeFromTheConfig) {
   std::ofstream(dir / "cfg.json") << R"({"polarity": "new",
     "calibration": [{"channel": 2, "factors": [0.9, 1.1, 1.05, 0.95, 1.02, 0.98], "polarity": "+++++-"}],
     "solver": {"max_speed_mm_per_s": 2000}})";
-  ASSERT_EQ(run(dir, {"solve", (dir / "in.amp").string(), (dir / "cal.pos").string(), "--config",
+  ASSERT_EQ(runEmalive(dir, {"solve", (dir / "in.amp").string(), (dir / "cal.pos").string(), "--config",
                       (dir / "cfg.json").string()}).code, 0);
-  ASSERT_EQ(run(dir, {"solve", (dir / "in.amp").string(), (dir / "raw.pos").string()}).code, 0);
+  ASSERT_EQ(runEmalive(dir, {"solve", (dir / "in.amp").string(), (dir / "raw.pos").string()}).code, 0);
   const auto cal = readPos(dir / "cal.pos"), raw = readPos(dir / "raw.pos");
   double worst_cal = 0;
   int raw_good = 0;
@@ -163,23 +140,23 @@ TEST(SolveCli, BadInputsExitWithClearErrors) {
   TempDir dir;
   writeAmp(dir / "in.amp", 5);
   std::ofstream(dir / "typo.json") << R"({"solver": {"rms_chek": 3}})";
-  CliResult r = run(dir, {"solve", (dir / "in.amp").string(), (dir / "o.pos").string(), "--config",
+  CliResult r = runEmalive(dir, {"solve", (dir / "in.amp").string(), (dir / "o.pos").string(), "--config",
                           (dir / "typo.json").string()});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("rms_chek"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("typo.json"), std::string::npos) << r.err;
   std::ofstream(dir / "broken.json") << "{\"solver\": ";
-  r = run(dir, {"solve", (dir / "in.amp").string(), (dir / "o.pos").string(), "--config", (dir / "broken.json").string()});
+  r = runEmalive(dir, {"solve", (dir / "in.amp").string(), (dir / "o.pos").string(), "--config", (dir / "broken.json").string()});
   EXPECT_EQ(r.code, 1);
   std::ofstream(dir / "invalid.json") << R"({"solver": {"rms_fail": -1}})";
-  r = run(dir, {"solve", (dir / "in.amp").string(), (dir / "o.pos").string(), "--config", (dir / "invalid.json").string()});
+  r = runEmalive(dir, {"solve", (dir / "in.amp").string(), (dir / "o.pos").string(), "--config", (dir / "invalid.json").string()});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("rms_fail"), std::string::npos) << r.err;
   // A truncated .amp (not whole frames).
   std::ofstream(dir / "short.amp", std::ios::binary) << "abcdef";
-  r = run(dir, {"solve", (dir / "short.amp").string(), (dir / "o.pos").string()});
+  r = runEmalive(dir, {"solve", (dir / "short.amp").string(), (dir / "o.pos").string()});
   EXPECT_EQ(r.code, 1);
-  r = run(dir, {"solve", (dir / "in.amp").string(), (dir / "o.pos").string(), "--layout", "mngu0"});
+  r = runEmalive(dir, {"solve", (dir / "in.amp").string(), (dir / "o.pos").string(), "--layout", "mngu0"});
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--head-corrected"), std::string::npos) << r.err;
 }
@@ -188,8 +165,8 @@ TEST(SolveCli, BadInputsExitWithClearErrors) {
 // stay put although the simulated head drifts by millimetres in the Autokal frame.
 TEST(SolveCli, HeadCorrectedOutputHoldsTheReferenceCoilsStill) {
   TempDir dir;
-  ASSERT_EQ(run(dir, {"simulate", dir.path().string(), "--seconds", "20", "--seed", "5"}).code, 0);
-  const CliResult r = run(dir, {"solve", (dir / "0001.amp").string(), (dir / "o.pos").string(), "--head-corrected",
+  ASSERT_EQ(runEmalive(dir, {"simulate", dir.path().string(), "--seconds", "20", "--seed", "5"}).code, 0);
+  const CliResult r = runEmalive(dir, {"solve", (dir / "0001.amp").string(), (dir / "o.pos").string(), "--head-corrected",
                                 (dir / "h.pos").string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const auto autokal = readPos(dir / "o.pos"), head = readPos(dir / "h.pos");
@@ -238,7 +215,7 @@ TEST(SolveCli, HeadCorrectedOutputHoldsTheReferenceCoilsStill) {
 TEST(SolveCli, ConvertSolvesAmplitudesIntoBvh) {
   TempDir dir;
   writeAmp(dir / "in.amp", 50);
-  const CliResult r = run(dir, {"convert", (dir / "in.amp").string(), (dir / "out.bvh").string()});
+  const CliResult r = runEmalive(dir, {"convert", (dir / "in.amp").string(), (dir / "out.bvh").string()});
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string bvh = readBytes(dir / "out.bvh");
   EXPECT_EQ(bvh.rfind("HIERARCHY", 0), 0u);
@@ -251,7 +228,7 @@ TEST(SolveCli, RealDemoTrialMatchesTapadmOnChannelOne) {
   EMALIVE_REQUIRE_SHARED_FILE("ag500-tapadm-demo/0001.pos");
   TempDir dir;
   const auto demo = sharedDataDir() / "ag500-tapadm-demo";
-  ASSERT_EQ(run(dir, {"solve", (demo / "0001.amp").string(), (dir / "o.pos").string(), "--rate", "25", "--threads",
+  ASSERT_EQ(runEmalive(dir, {"solve", (demo / "0001.amp").string(), (dir / "o.pos").string(), "--rate", "25", "--threads",
                       "4"}).code, 0);
   const auto ours = readPos(dir / "o.pos"), ref = readPos(demo / "0001.pos");
   ASSERT_EQ(ours.size(), ref.size());

@@ -20,7 +20,7 @@
 #include "protocol/link/link_encoder.hpp"
 #include "server/daemon/daemon.hpp"
 #include "tests/drivers/driver_test_support.hpp"
-#include "tests/faults/mock_usb_device.hpp"
+#include "tests/drivers/mock_usb_device.hpp"
 #include "tests/test_support.hpp"
 
 namespace emalive::server {

@@ -25,30 +25,6 @@ namespace fs = std::filesystem;
 using Eigen::Isometry3d;
 using Eigen::Vector3d;
 
-struct CliResult {
-  int code = -1;
-  std::string err;
-};
-
-std::string quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-CliResult run(const TempDir& dir, const std::vector<std::string>& args) {
-  std::string cmd = quote(emaliveBinary().string());
-  for (const auto& a : args) cmd += " " + quote(a);
-  const auto err = dir / "stderr.txt";
-  cmd += " >/dev/null 2>" + quote(err.string());
-  const int status = std::system(cmd.c_str());
-  CliResult r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream f(err);
-  r.err.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-  return r;
-}
-
 void writePalate(const fs::path& path, const std::vector<Vector3d>& points) {
   core::PalateFile f;
   f.contour.points_mm = points;
@@ -86,7 +62,7 @@ class RegisterCli : public ::testing::Test {
 };
 
 TEST_F(RegisterCli, ContourPutsTheScansBackAndWritesALoadableRig) {
-  const CliResult r = run(dir_, {"register", "--palate", path("palate.json"), "--maxilla", path("maxilla.ply"),
+  const CliResult r = runEmalive(dir_, {"register", "--palate", path("palate.json"), "--maxilla", path("maxilla.ply"),
                                  "--mandible", path("mandible.obj"), "-o", path("out/rig.json")});
   ASSERT_EQ(r.code, 0) << r.err;
   std::cout << r.err;
@@ -106,7 +82,7 @@ TEST_F(RegisterCli, ContourPutsTheScansBackAndWritesALoadableRig) {
 TEST_F(RegisterCli, TongueGivenInTheScanFrameFollowsTheMaxilla) {
   protocol::writeMeshFile(dir_ / "tongue.obj",
                           core::rig::io::toMesh(testing_register::transformed(assets_.tongue, scan_)));
-  const CliResult r = run(dir_, {"register", "--palate", path("palate.json"), "--maxilla", path("maxilla.ply"),
+  const CliResult r = runEmalive(dir_, {"register", "--palate", path("palate.json"), "--maxilla", path("maxilla.ply"),
                                  "--tongue", path("tongue.obj"), "-o", path("t/rig.json")});
   ASSERT_EQ(r.code, 0) << r.err;
   const core::rig::io::LoadedRig loaded = core::rig::io::loadRigFile(dir_ / "t/rig.json");
@@ -117,9 +93,9 @@ TEST_F(RegisterCli, TongueGivenInTheScanFrameFollowsTheMaxilla) {
 TEST_F(RegisterCli, SessionTongueEnvelopeGivesTheContour) {
   // A simulated mngu0 palate-trace session: T1 drawn along the simulator's palate, which is not the
   // demo maxilla's palate (docs/simulator.md): the fit must still converge with a reported residual.
-  const CliResult sim = run(dir_, {"simulate", path("sess"), "--seconds", "12", "--seed", "3", "--kind", "palate"});
+  const CliResult sim = runEmalive(dir_, {"simulate", path("sess"), "--seconds", "12", "--seed", "3", "--kind", "palate"});
   ASSERT_EQ(sim.code, 0) << sim.err;
-  const CliResult r = run(dir_, {"register", "--palate", path("sess/0001.truth.pos"), "--maxilla",
+  const CliResult r = runEmalive(dir_, {"register", "--palate", path("sess/0001.truth.pos"), "--maxilla",
                                  (sourceDir() / "config/assets/maxilla.ply").string(), "--max-rms-mm", "2", "-o", path("s/rig.json")});
   std::cout << r.err;
   ASSERT_EQ(r.code, 0) << r.err;
@@ -132,10 +108,10 @@ TEST_F(RegisterCli, SessionTongueEnvelopeGivesTheContour) {
 }
 
 TEST_F(RegisterCli, MissingFilesAreUsageErrors) {
-  const CliResult r = run(dir_, {"register", "--palate", path("palate.json"), "--maxilla", path("nope.ply")});
+  const CliResult r = runEmalive(dir_, {"register", "--palate", path("palate.json"), "--maxilla", path("nope.ply")});
   EXPECT_EQ(r.code, 2) << r.err;
   EXPECT_NE(r.err.find("nope.ply"), std::string::npos) << r.err;
-  const CliResult r2 = run(dir_, {"register", "--maxilla", path("maxilla.ply")});
+  const CliResult r2 = runEmalive(dir_, {"register", "--maxilla", path("maxilla.ply")});
   EXPECT_EQ(r2.code, 2) << r2.err;
   EXPECT_NE(r2.err.find("--palate"), std::string::npos) << r2.err;
 }
@@ -144,7 +120,7 @@ TEST_F(RegisterCli, ContourWithTooFewPointsIsADataError) {
   std::vector<Vector3d> few = testing_register::demoPalateMidline(assets_.maxilla);
   few.resize(4);
   writePalate(dir_ / "few.json", few);
-  const CliResult r = run(dir_, {"register", "--palate", path("few.json"), "--maxilla", path("maxilla.ply"),
+  const CliResult r = runEmalive(dir_, {"register", "--palate", path("few.json"), "--maxilla", path("maxilla.ply"),
                                  "-o", path("x/rig.json")});
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_NE(r.err.find("4 points, at least 8"), std::string::npos) << r.err;
@@ -160,7 +136,7 @@ TEST_F(RegisterCli, MeshWithoutPalateRegionIsADataError) {
                                         "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n"
                                         "f 9 12 11 10\nf 13 14 15 16\nf 9 10 14 13\nf 10 11 15 14\nf 11 12 16 15\n"
                                         "f 12 9 13 16\n";
-  const CliResult r = run(dir_, {"register", "--palate", path("palate.json"), "--maxilla", path("blocks.obj"),
+  const CliResult r = runEmalive(dir_, {"register", "--palate", path("palate.json"), "--maxilla", path("blocks.obj"),
                                  "-o", path("x/rig.json")});
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_NE(r.err.find("blocks.obj"), std::string::npos) << r.err;
@@ -170,15 +146,15 @@ TEST_F(RegisterCli, MeshWithoutPalateRegionIsADataError) {
 
 TEST_F(RegisterCli, BrokenMeshAndBadOptions) {
   std::ofstream(dir_ / "broken.ply") << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1\n";
-  const CliResult r = run(dir_, {"register", "--palate", path("palate.json"), "--maxilla", path("broken.ply")});
+  const CliResult r = runEmalive(dir_, {"register", "--palate", path("palate.json"), "--maxilla", path("broken.ply")});
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_NE(r.err.find("broken.ply"), std::string::npos) << r.err;
-  const CliResult loss = run(dir_, {"register", "--palate", path("palate.json"), "--maxilla", path("maxilla.ply"),
+  const CliResult loss = runEmalive(dir_, {"register", "--palate", path("palate.json"), "--maxilla", path("maxilla.ply"),
                                     "--loss", "gauss"});
   EXPECT_EQ(loss.code, 2) << loss.err;
   EXPECT_NE(loss.err.find("tukey"), std::string::npos) << loss.err;
   std::ofstream(dir_ / "bad.json") << "{\"format\": \"emalive-palate\"";
-  const CliResult json = run(dir_, {"register", "--palate", path("bad.json"), "--maxilla", path("maxilla.ply")});
+  const CliResult json = runEmalive(dir_, {"register", "--palate", path("bad.json"), "--maxilla", path("maxilla.ply")});
   EXPECT_EQ(json.code, 1) << json.err;
   EXPECT_NE(json.err.find("bad.json"), std::string::npos) << json.err;
 }

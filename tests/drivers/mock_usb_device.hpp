@@ -1,7 +1,7 @@
 #pragma once
-// A scripted USB device under umockdev for the fault tests: a copy of the one in
-// tests/drivers/usb_source_test.cpp (which keeps it private to that file). It plays the device
-// side of usbfs (URB submit, reap, discard) so libusb's real Linux backend runs unchanged.
+// A scripted USB device under umockdev, for the USB driver's tests and the fault tests: it plays
+// the device side of usbfs (URB submit, reap, discard) so libusb's real Linux backend runs
+// unchanged.
 #include <linux/usbdevice_fs.h>
 #include <sys/ioctl.h>
 #include <umockdev.h>
