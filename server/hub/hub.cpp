@@ -344,6 +344,9 @@ struct Hub::Impl {
     auto& client = clients.emplace(h, std::move(c)).first->second;
     counters.clients.store(clients.size());
     counters.connections_total.fetch_add(1);
+    // A handshake that completed after shutdown began (its open handler was still queued when
+    // the closes went out) is closed the same way.
+    if (stopping) return close(client, kCloseGoingAway, "server shutting down");
     sendText(client, handler.session().dump());
   }
 
@@ -582,11 +585,15 @@ struct Hub::Impl {
     ping_timer->cancel();
     status_timer->cancel();
     for (auto& [h, c] : clients) close(c, kCloseGoingAway, "server shutting down");
-    waitForCloses(std::chrono::steady_clock::now() + std::chrono::milliseconds(2500));
+    const SteadyTime now = std::chrono::steady_clock::now();
+    waitForCloses(now + std::chrono::milliseconds(100), now + std::chrono::milliseconds(2500));
   }
 
-  void waitForCloses(SteadyTime deadline) {
-    if (clients.empty() || std::chrono::steady_clock::now() > deadline) {
+  // Polls until every client has gone (but not before `settle`, so that handshakes whose open
+  // handler was already queued are opened and closed too) or the deadline passes.
+  void waitForCloses(SteadyTime settle, SteadyTime deadline) {
+    const SteadyTime now = std::chrono::steady_clock::now();
+    if ((clients.empty() && now > settle) || now > deadline) {
       for (auto& [h, c] : clients) {
         websocketpp::lib::error_code ec;
         c.con->terminate(ec);
@@ -596,7 +603,7 @@ struct Hub::Impl {
       return;
     }
     shutdown_timer->expires_after(std::chrono::milliseconds(20));
-    shutdown_timer->async_wait([this, deadline](const asio::error_code&) { waitForCloses(deadline); });
+    shutdown_timer->async_wait([this, settle, deadline](const asio::error_code&) { waitForCloses(settle, deadline); });
   }
 
   void appendMetrics(std::string& out) const {
