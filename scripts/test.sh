@@ -60,7 +60,7 @@ sanitizerPart() {
   local n_reports
   # Every report ends with "SUMMARY: <Sanitizer>: ..."; files without one hold only notes
   # (e.g. "Symbolizer buffer too small" while matching suppressions) and do not count.
-  n_reports=$(grep -l '^SUMMARY: ' -r "$reports" | wc -l)
+  n_reports=$( (grep -l '^SUMMARY: ' -r "$reports" || true) | wc -l)
   if [ "$n_reports" != 0 ]; then
     echo "== $n_reports sanitizer report(s) in $reports:"
     grep -l '^SUMMARY: ' -r "$reports" | xargs -I{} sh -c 'echo "--- $1"; head -60 "$1"' _ {}
@@ -114,8 +114,21 @@ if [ $asan = 1 ]; then
   cmake --build build/asan -j "$jobs"
   build_min=$(minutes $((SECONDS - t)))
   lap "asan build"
+  # Left out of this run, with the reason:
+  #  - the serve scripts (server.*, faults.*, security.*): `serve` builds the demo rig's collision
+  #    fields at start, ~30 s under ASan, beyond their start timeouts; the daemon, hub and
+  #    recorder run under ASan in-process (faults_usb_replug_test, server_hub_test, ...).
+  #  - the umockdev tests run next without log_path: opening the report file at sanitizer start
+  #    goes through umockdev's preloaded open() before it is ready and crashes. Their reports go
+  #    to stderr and abort the test (abort_on_error / halt_on_error), so they still fail on one.
   sanitizerPart asan build/asan \
-    "clang ASan + UBSan: the whole ctest suite, fuzz targets ${EMALIVE_FUZZ_SECONDS:-10} s each" "$build_min"
+    "clang ASan + UBSan: the whole ctest suite but the serve scripts, fuzz targets ${EMALIVE_FUZZ_SECONDS:-10} s each" "$build_min" \
+    -E '^(server|faults|security)\.|^(UsbSourceTest|UsbReplug)\.'
+  if ! env ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+      "LSAN_OPTIONS=suppressions=$PWD/tests/sanitizers/lsan.supp" \
+      ctest --test-dir build/asan --output-on-failure -R '^(UsbSourceTest|UsbReplug)\.'; then
+    failed+=("asan (umockdev tests)")
+  fi
   lap "asan tests"
 fi
 
@@ -130,8 +143,13 @@ if [ $tsan = 1 ]; then
   # The serve scripts (server.*) are left out: they check real-time delivery at 200 Hz, which
   # TSan's 5-15x slowdown breaks (frames queue and drop by policy). The daemon's threads are
   # covered in-process by faults_usb_replug_test and the hub's by server_hub_test.
+  # The umockdev tests run next without log_path (see the ASan part above).
   sanitizerPart tsan build/tsan "clang TSan: the threaded tests (ctest -L threaded, without the serve scripts)" \
-    "$build_min" -L threaded -E '^server\.'
+    "$build_min" -L threaded -E '^server\.|^(UsbSourceTest|UsbReplug)\.'
+  if ! env "TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/sanitizers/tsan.supp" \
+      ctest --test-dir build/tsan --output-on-failure -R '^(UsbSourceTest|UsbReplug)\.'; then
+    failed+=("tsan (umockdev tests)")
+  fi
   lap "tsan tests"
 fi
 
