@@ -22,17 +22,23 @@ void ArcLengthPolyline::rebuild(const NurbsCurve& curve) {
   }
 }
 
-Eigen::Vector3d ArcLengthPolyline::pointAtFraction(double s) const {
+void ArcLengthPolyline::segmentAtFraction(double s, int& lo, double& t) const {
   const int samples = sampleCount();
   const double target = std::clamp(s, 0.0, 1.0) * length();
   const double* begin = cumulative_.data();
   // First sample whose cumulative length is >= target; the segment ends there.
   int hi = static_cast<int>(std::lower_bound(begin, begin + samples, target) - begin);
   hi = std::clamp(hi, 1, samples - 1);
-  const int lo = hi - 1;
+  lo = hi - 1;
   const double seg = cumulative_[hi] - cumulative_[lo];
-  const double t = seg > 0.0 ? std::clamp((target - cumulative_[lo]) / seg, 0.0, 1.0) : 0.0;
-  return points_.col(lo) + t * (points_.col(hi) - points_.col(lo));
+  t = seg > 0.0 ? std::clamp((target - cumulative_[lo]) / seg, 0.0, 1.0) : 0.0;
+}
+
+Eigen::Vector3d ArcLengthPolyline::pointAtFraction(double s) const {
+  int lo;
+  double t;
+  segmentAtFraction(s, lo, t);
+  return points_.col(lo) + t * (points_.col(lo + 1) - points_.col(lo));
 }
 
 Eigen::Vector3d ArcLengthPolyline::pointAtParameter(double t) const {
@@ -43,15 +49,10 @@ Eigen::Vector3d ArcLengthPolyline::pointAtParameter(double t) const {
 }
 
 double ArcLengthPolyline::parameterAtFraction(double s) const {
-  const int samples = sampleCount();
-  const double target = std::clamp(s, 0.0, 1.0) * length();
-  const double* begin = cumulative_.data();
-  int hi = static_cast<int>(std::lower_bound(begin, begin + samples, target) - begin);
-  hi = std::clamp(hi, 1, samples - 1);
-  const int lo = hi - 1;
-  const double seg = cumulative_[hi] - cumulative_[lo];
-  const double t = seg > 0.0 ? std::clamp((target - cumulative_[lo]) / seg, 0.0, 1.0) : 0.0;
-  return (lo + t) / (samples - 1);
+  int lo;
+  double t;
+  segmentAtFraction(s, lo, t);
+  return (lo + t) / (sampleCount() - 1);
 }
 
 // Parameter t >= 0 where a + t (b − a) leaves the sphere, for a inside the sphere.

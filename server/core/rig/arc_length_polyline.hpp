@@ -44,6 +44,9 @@ class ArcLengthPolyline {
   }
 
  private:
+  // The sample segment [lo, lo + 1] holding arc-length fraction s, and the position t ∈ [0, 1]
+  // on it (shared by pointAtFraction and parameterAtFraction).
+  void segmentAtFraction(double s, int& lo, double& t) const;
   int resolution_ = 12;
   Eigen::Matrix3Xd points_;
   Eigen::VectorXd cumulative_;
