@@ -1,6 +1,6 @@
 // Rig evaluation per frame (hooks → NURBS → spline IK → skinning, positions and normals) for the
 // demo tongue (~3 k vertices) and a ~10 k-vertex tongue, skinning alone (clustered SoA LBS vs the
-// naive per-vertex gather, and DQS), and the curve + IK part alone. Before the Google Benchmark
+// naive per-vertex gather, and DQS), and the curve + IK part alone; the whole rig with coil pins. Before the Google Benchmark
 // runs, prints the naive / clustered LBS time ratio measured side by side (thread CPU time).
 // Run: build/bench/bench_rig [--benchmark_filter=...]
 #include "server/core/rig/assets/demo_assets.hpp"
@@ -32,9 +32,10 @@ void moveCoils(const Eigen::Matrix3Xd& bind, int frame, Eigen::Matrix3Xd& out) {
   out(2, 3) -= 4.0 * (1.0 - std::cos(6.0 * t));
 }
 
-void rigEvaluate(benchmark::State& state, bool large, SkinningMethod method) {
+void rigEvaluate(benchmark::State& state, bool large, SkinningMethod method, bool pins = false) {
   RigDescription d = assets::demoRigDescription();
   d.skinning = method;
+  d.pins.enabled = pins;
   Rig rig(d, tongueMesh(large));
   RigFrame f = rig.makeFrame();
   Eigen::Matrix3Xd c = rig.bindPose();
@@ -46,6 +47,7 @@ void rigEvaluate(benchmark::State& state, bool large, SkinningMethod method) {
     benchmark::ClobberMemory();
   }
   state.counters["vertices"] = rig.tongueRest().vertexCount();
+  if (rig.pins()) state.counters["pinned_vertices"] = rig.pins()->touchedVertexCount();
 }
 
 struct SkinFixture {
@@ -160,6 +162,9 @@ void printRatio(bool large) {
 BENCHMARK_CAPTURE(rigEvaluate, demo_tongue_lbs, false, SkinningMethod::Linear)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(rigEvaluate, tongue_10k_lbs, true, SkinningMethod::Linear)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(rigEvaluate, tongue_10k_dqs, true, SkinningMethod::DualQuaternion)->Unit(benchmark::kMicrosecond);
+// With coil pins (radius 20 mm, T1..T3): the whole rig, the pins' share is the difference.
+BENCHMARK_CAPTURE(rigEvaluate, demo_tongue_lbs_pins, false, SkinningMethod::Linear, true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(rigEvaluate, tongue_10k_lbs_pins, true, SkinningMethod::Linear, true)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(skinClustered, demo_tongue, false)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(skinClustered, tongue_10k, true)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(skinNaive, demo_tongue, false)->Unit(benchmark::kMicrosecond);

@@ -21,15 +21,17 @@ using namespace emalive;
 int main(int argc, char** argv) {
   std::string rig_path = std::string(EMALIVE_SOURCE_DIR) + "/config/rigs/ag501-greek.json";
   int bind_samples = test::ag501::kBindSamples;
-  bool verbose = false, curve_joints = false;
+  bool verbose = false, curve_joints = false, no_pins = false, pins = false;
   std::vector<std::string> sweeps;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--rig") && i + 1 < argc) rig_path = argv[++i];
     else if (!std::strcmp(argv[i], "--bind-samples") && i + 1 < argc) bind_samples = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--verbose")) verbose = true;
     else if (!std::strcmp(argv[i], "--curve-parameter-joints")) curve_joints = true;
+    else if (!std::strcmp(argv[i], "--no-pins")) no_pins = true;
+    else if (!std::strcmp(argv[i], "--pins")) pins = true;
     else if (argv[i][0] == '-') {
-      std::fprintf(stderr, "usage: %s [--rig RIG.json] [--bind-samples N] [--verbose] [--curve-parameter-joints] [SWEEP.pos ...]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--rig RIG.json] [--bind-samples N] [--verbose] [--curve-parameter-joints] [--pins|--no-pins] [SWEEP.pos ...]\n", argv[0]);
       return 2;
     } else sweeps.push_back(argv[i]);
   }
@@ -41,6 +43,9 @@ int main(int argc, char** argv) {
     // Not yet a rig-file key: joints at fixed curve parameters instead of Blender's arc-length
     // fractions (ChainSettings::curve_parameter_joints).
     loaded.file.rig.chain.curve_parameter_joints = loaded.file.rig.chain.curve_parameter_joints || curve_joints;
+    // --no-pins: the paper's rig alone (no coil pins), whatever the rig file says.
+    if (pins) loaded.file.rig.pins.enabled = true;
+    if (no_pins) loaded.file.rig.pins.enabled = false;
     Eigen::Matrix3d rig_bind;
     for (int k = 0; k < 3; ++k) {
       bool found = false;
@@ -48,9 +53,13 @@ int main(int argc, char** argv) {
         if (name == test::ag501::kCoils[k]) rig_bind.col(k) = p, found = true;
       if (!found) throw std::runtime_error(rig_path + ": bind_pose lacks " + test::ag501::kCoils[k]);
     }
-    std::printf("rig %s: %d tongue vertices, %d bones (joints at %s), bind on the median of the first %d samples\n",
+    std::printf("rig %s: %d tongue vertices, %d bones (joints at %s), %s, bind on the median of the first %d samples\n",
                 rig_path.c_str(), loaded.tongue.vertexCount(), loaded.file.rig.chain.bone_count,
                 loaded.file.rig.chain.curve_parameter_joints ? "curve parameters" : "arc-length fractions, as Blender",
+                loaded.file.rig.pins.enabled
+                    ? ("coil pins (radius " + std::to_string(loaded.file.rig.pins.radius_mm) + " mm, snap " +
+                       std::to_string(loaded.file.rig.pins.snap_mm) + " mm)").c_str()
+                    : "no coil pins",
                 bind_samples);
     double sum_r = 0;
     for (const std::string& path : sweeps) {
@@ -75,8 +84,14 @@ int main(int argc, char** argv) {
             std::printf("   bind in rig frame (%.3f, %.3f, %.3f)", c.bind_rig_mm.x(), c.bind_rig_mm.y(), c.bind_rig_mm.z());
           std::printf("\n");
         }
+      if (loaded.file.rig.pins.enabled)
+        std::printf("coil pins: largest anchor residual corrected per frame: mean %.2f mm, max %.2f mm\n",
+                    f.mean_pin_correction_mm, f.max_pin_correction_mm);
       std::printf("mean r: nearest vertex %.4f (min %.4f), attached point %.4f (min %.4f)\n", f.meanR(false),
                   f.minR(false), f.meanR(true), f.minR(true));
+      double off_v = 0, off_a = 0;
+      for (const auto& c : f.coils) off_v += c.nearest.mean_offset_mm / 3.0, off_a += c.attached.mean_offset_mm / 3.0;
+      std::printf("mean offset: nearest vertex %.2f mm, attached point %.2f mm\n", off_v, off_a);
       sum_r += f.meanR(false);
     }
     std::printf("\nmean r (nearest vertex) over all sweeps %.4f\n", sum_r / sweeps.size());

@@ -132,17 +132,23 @@ void run(RegisterArgs a) {
   const TriMesh maxilla = readScan(a.maxilla, "maxilla", a.target_vertices);
   const reg::PalateRegistration r =
       reg::registerPalate(maxilla.positions_mm.cast<double>(), maxilla.triangles, contour, a.fit);
-  if (!r.ok()) throw DataError(a.maxilla + ": cannot register the maxilla to the palate contour of " + a.palate + ": " + r.message);
+  if (!r.ok())
+    throw DataError(a.maxilla + ": cannot register the maxilla to the palate contour of " + a.palate + ": " + r.message +
+                    (r.warning.empty() ? "" : "; " + r.warning));
   const reg::FitStats& f = r.fit;
   std::ostringstream fit_text;
   fit_text << "palate fit: rms " << fmt(f.rms_mm) << " mm, median " << fmt(f.median_mm) << " mm, max " << fmt(f.max_mm)
            << " mm, " << f.inliers << "/" << f.points << " contour points within " << fmt(a.fit.inlier_mm) << " mm (inlier rms "
            << fmt(f.inlier_rms_mm) << " mm), loss " << a.loss << ", " << r.iterations << " iterations, " << r.starts
-           << " starts; scan front at x = " << fmt(r.origin_distance_mm) << " mm; palate region " << r.region_triangles << " triangles; symmetry plane mirror rms "
+           << " starts; scan front at x = " << fmt(r.origin_distance_mm) << " mm; arch width front "
+           << fmt(r.arch.front_mm) << " mm, back " << fmt(r.arch.back_mm) << " mm ("
+           << (r.arch_reversed ? "BACK TO FRONT" : "front narrower: the right way round") << "); palate region "
+           << r.region_triangles << " triangles; symmetry plane mirror rms "
            << fmt(r.symmetry.mirror_rms_mm) << " mm";
   std::cerr << "emalive register: contour " << contour_source << "\n"
             << "emalive register: " << fit_text.str() << "\n"
             << "emalive register: maxilla scan -> head: " << describe(r.T_head_mesh) << "\n";
+  if (!r.warning.empty()) std::cerr << "emalive register: warning: " << r.warning << "\n";
 
   RegisteredRig out;
   out.rig = tpl.file.rig;
@@ -185,8 +191,9 @@ void addRegisterCommand(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("register", "place a speaker's own scans in the head frame");
   sub->footer(
       "The maxilla's palate surface is fitted to the palate contour by robust point-to-plane ICP, with its\n"
-      "symmetry plane on the head's midsagittal plane; the mandible follows the maxilla in occlusion and is\n"
-      "opened about the rig's jaw hinge to the jaw coil; the tongue takes the maxilla's transform. Meshes\n"
+      "symmetry plane on the head's midsagittal plane and its arch the right way round (narrower at the\n"
+      "incisors than at the molars); the mandible follows the maxilla in occlusion and is opened about the\n"
+      "rig's jaw hinge to the jaw coil; the tongue takes the maxilla's transform. Meshes\n"
       "are decimated to --target-vertices and written beside RIG.json (docs/register.md).");
   auto a = std::make_shared<RegisterArgs>();
   sub->add_option("--palate", a->palate,

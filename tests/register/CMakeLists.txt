@@ -6,5 +6,5 @@ emalive_add_test(register_decimate_test SOURCES register_test_support.cpp decima
   LIBS emalive_decimate)
 # `emalive register`: the built binary end to end.
 emalive_add_test(register_cli_test SOURCES register_test_support.cpp register_cli_test.cpp
-  LIBS emalive_rig_io)
+  LIBS emalive_rig_io emalive_decimate)
 add_dependencies(register_cli_test emalive)

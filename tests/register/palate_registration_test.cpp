@@ -94,8 +94,11 @@ TEST_F(DemoMaxilla, RecoversKnownTransforms) {
               << r.fit.rms_mm << " median " << r.fit.median_mm << " max " << r.fit.max_mm << " mm, inliers "
               << r.fit.inliers << "/" << r.fit.points << ", " << r.starts << " starts, " << r.iterations
               << " iterations, region " << r.region_triangles << " triangles, mirror rms "
-              << r.symmetry.mirror_rms_mm << " mm\n";
+              << r.symmetry.mirror_rms_mm << " mm, arch width front " << r.arch.front_mm << " back " << r.arch.back_mm
+              << " mm\n";
     EXPECT_LT(e.rotation_deg, 1.0) << "move " << i;
+    EXPECT_FALSE(r.arch_reversed) << "move " << i;
+    EXPECT_TRUE(r.warning.empty()) << "move " << i << ": " << r.warning;
     EXPECT_LT(e.translation_mm, 0.5) << "move " << i;
     EXPECT_LT(r.fit.rms_mm, 0.3) << "move " << i;
     EXPECT_EQ(r.fit.inliers, r.fit.points) << "move " << i;
@@ -130,6 +133,45 @@ TEST_F(DemoMaxilla, RobustLossIgnoresOutlyingContourPoints) {
   EXPECT_LT(e.translation_mm, 0.5);
   EXPECT_EQ(robust.fit.inliers, robust.fit.points - static_cast<int>((contour.size() + 3) / 4));
   EXPECT_GT(e_ls.translation_mm, e.translation_mm);
+}
+
+TEST_F(DemoMaxilla, ArchIsNarrowAtTheFront) {
+  // The demo maxilla in its own (head) frame: incisors and canines in the front quarter of its x
+  // range, molars in the back one. Turned about z by 180 deg (back to front, same x range once
+  // shifted) the two quarters swap.
+  const Eigen::Matrix3Xd v = toDouble(maxilla_->positions_mm);
+  const ArchWidths right = archWidths(v, Isometry3d::Identity());
+  const Isometry3d turn = motion(180.0, {0.0, 0.0, 1.0}, {-45.0, 0.0, 0.0});
+  const ArchWidths turned = archWidths(v, turn);
+  std::cout << "arch width front " << right.front_mm << " mm, back " << right.back_mm << " mm\n";
+  EXPECT_FALSE(right.reversed());
+  EXPECT_LT(right.front_mm, 0.9 * right.back_mm);  // an elliptic arch: clearly narrower, not by noise
+  EXPECT_TRUE(turned.reversed());
+  EXPECT_NEAR(turned.front_mm, right.back_mm, 1e-3);
+  EXPECT_NEAR(turned.back_mm, right.front_mm, 1e-3);
+}
+
+TEST_F(DemoMaxilla, MirroredContourIsNotFittedBackToFront) {
+  // The midline mirrored end for end (x -> x_front + x_back - x): it lies exactly on the maxilla
+  // turned by 180 deg about z and shifted so that the arch spans the same x range (the incisors
+  // stay at the origin, so the anterior-extent rule cannot tell). Ranked by residual alone that
+  // perfect back-to-front fit wins; the arch rule must put a fit the right way round first.
+  std::vector<Vector3d> mirrored = *contour_;
+  const double x_sum = contour_->front().x() + contour_->back().x();
+  for (Vector3d& p : mirrored) p.x() = x_sum - p.x();
+  PalateRegistrationOptions by_residual;
+  by_residual.rank_by_arch = false;
+  const PalateRegistration r = run(Isometry3d::Identity(), mirrored), plain = run(Isometry3d::Identity(), mirrored, by_residual);
+  std::cout << "mirrored contour: arch rule: rotation " << rotationDeg(r.T_head_mesh) << " deg, rms " << r.fit.rms_mm
+            << " mm, widths " << r.arch.front_mm << " / " << r.arch.back_mm << " mm, ok " << r.ok() << " (" << r.message
+            << "); residual only: rotation " << rotationDeg(plain.T_head_mesh) << " deg, rms " << plain.fit.rms_mm
+            << " mm, front at x = " << plain.origin_distance_mm << " mm\n";
+  EXPECT_FALSE(r.arch_reversed);
+  EXPECT_TRUE(r.warning.empty()) << r.warning;
+  EXPECT_LT(rotationDeg(r.T_head_mesh), 90.0);
+  // Without the rule the back-to-front fit is found, near the origin: what the rule is for.
+  EXPECT_GT(rotationDeg(plain.T_head_mesh), 170.0);
+  EXPECT_LT(std::abs(plain.origin_distance_mm), 15.0);
 }
 
 TEST_F(DemoMaxilla, TooFewContourPointsFail) {

@@ -6,11 +6,13 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <Eigen/Geometry>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
 
 #include "protocol/mesh/mesh_file.hpp"
+#include "server/core/register/decimate.hpp"
 #include "server/core/register/surface_index.hpp"
 #include "server/core/rig/assets/demo_assets.hpp"
 #include "server/core/rig/io/rig_file.hpp"
@@ -92,7 +94,8 @@ TEST_F(RegisterCli, TongueGivenInTheScanFrameFollowsTheMaxilla) {
 
 TEST_F(RegisterCli, SessionTongueEnvelopeGivesTheContour) {
   // A simulated mngu0 palate-trace session: T1 drawn along the simulator's palate, which is not the
-  // demo maxilla's palate (docs/simulator.md): the fit must still converge with a reported residual.
+  // demo maxilla's palate (docs/simulator.md): the fit must still converge with a reported residual,
+  // and the right way round (its best fit by residual alone is back to front: docs/register.md).
   const CliResult sim = runEmalive(dir_, {"simulate", path("sess"), "--seconds", "12", "--seed", "3", "--kind", "palate"});
   ASSERT_EQ(sim.code, 0) << sim.err;
   const CliResult r = runEmalive(dir_, {"register", "--palate", path("sess/0001.truth.pos"), "--maxilla",
@@ -100,11 +103,37 @@ TEST_F(RegisterCli, SessionTongueEnvelopeGivesTheContour) {
   std::cout << r.err;
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("upper envelope of"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("the right way round"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::exists(dir_ / "s/rig.json"));
-  // Not asserted: where the maxilla lands. The simulator's palate is not the demo maxilla's, and
-  // that contour fits the demo vault better back to front (docs/register.md, limitations).
   const core::rig::io::LoadedRig loaded = core::rig::io::loadRigFile(dir_ / "s/rig.json");
-  EXPECT_EQ(loaded.maxilla.triangleCount(), assets_.maxilla.triangleCount());
+  ASSERT_EQ(loaded.maxilla.triangleCount(), assets_.maxilla.triangleCount());
+
+  // Where the maxilla lands. config/assets/maxilla.ply is the demo maxilla already in the head
+  // frame, so the registration should be near the identity. The written maxilla is the input as the
+  // command prepares it (welded; no decimation below 20 000 vertices), moved rigidly: vertex i of
+  // one is vertex i of the other, and the Umeyama fit between them is the registration itself.
+  const core::rig::TriMesh input = core::registration::decimateMesh(core::rig::io::toTriMesh(
+      protocol::readMeshFile((sourceDir() / "config/assets/maxilla.ply").string()))).mesh;
+  ASSERT_EQ(loaded.maxilla.vertexCount(), input.vertexCount());
+  const Eigen::Matrix3Xd src = input.positions_mm.cast<double>(), dst = loaded.maxilla.positions_mm.cast<double>();
+  Isometry3d T(Eigen::umeyama(src, dst, false));
+  EXPECT_LT(((T * src) - dst).colwise().norm().maxCoeff(), 0.01);  // a rigid move (float round trip)
+  // The upper incisor tip: the head frame's origin (docs/head-frame.md); the demo maxilla's central
+  // incisal edges are at z = 0, 1-2 mm behind it.
+  const Vector3d tip = T * Vector3d::Zero();
+  const double rotation_deg = testing_register::rotationDeg(T);
+  std::cout << "session fit: rotation " << rotation_deg << " deg from the demo pose; incisor tip (0, 0, 0) -> ("
+            << tip.transpose() << ") mm\n";
+  // The simulator's palate (docs/simulator.md: up 13 mm from 4 to 35 mm behind the incisor coil,
+  // down 4 mm to 52 mm) is not the demo maxilla's vault (up 7.5 mm from 4 to 28 mm behind the
+  // origin, then level to 46 mm), so the fit is only as good as the shapes agree: measured 7.8 deg
+  // (pitch) and the tip 4.2 mm back. The bounds are about twice that, far
+  // from the back-to-front fit that wins on residual alone (rms 0.54 mm against 0.60 mm; measured
+  // with PalateRegistrationOptions::rank_by_arch off: 180 deg, tip at (-52, 0.2, 9.4) mm).
+  EXPECT_LT(rotation_deg, 20.0);
+  EXPECT_LT(std::abs(tip.x()), 8.0);
+  EXPECT_LT(tip.norm(), 10.0);
 }
 
 TEST_F(RegisterCli, MissingFilesAreUsageErrors) {

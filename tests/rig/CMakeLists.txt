@@ -1,7 +1,7 @@
 # Tests of the articulatory rig (server/core/rig) and of mesh I/O (protocol/mesh).
 emalive_add_test(rig_core_test SOURCES
   nurbs_curve_test.cpp hook_test.cpp spline_ik_test.cpp envelope_test.cpp skinning_test.cpp
-  jaw_hinge_test.cpp rig_test.cpp demo_assets_test.cpp
+  jaw_hinge_test.cpp rig_test.cpp demo_assets_test.cpp coil_pins_test.cpp
   LIBS emalive_rig_io)
 # Replaces global operator new to prove Rig::evaluate allocation-free: its own binary.
 emalive_add_test(rig_alloc_test SOURCES rig_alloc_test.cpp LIBS emalive_core)

@@ -19,6 +19,7 @@
 #include "protocol/formats/pos_stream.hpp"
 #include "server/core/model/orientation.hpp"
 #include "server/core/rig/rig.hpp"
+#include "server/core/rig/surface_point.hpp"
 #include "server/core/sim/sensor_layout.hpp"
 #include "server/core/solve/head_frame.hpp"
 #include "server/core/solve/head_tracker.hpp"
@@ -188,67 +189,11 @@ inline Eigen::Isometry3d registerToRig(const Eigen::Matrix3d& bind_head, const E
   return transform(q);
 }
 
-// The point of a triangle nearest p, as barycentric weights (Ericson, Real-Time Collision
-// Detection, 5.1.5).
-inline Eigen::Vector3d closestBarycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                                          const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
-  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
-  const Eigen::Vector3d bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-    const double v = d1 / (d1 - d3);
-    return {1 - v, v, 0};
-  }
-  const Eigen::Vector3d cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-    const double w = d2 / (d2 - d6);
-    return {1 - w, 0, w};
-  }
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return {0, 1 - w, w};
-  }
-  const double denom = 1.0 / (va + vb + vc);
-  const double v = vb * denom, w = vc * denom;
-  return {1 - v - w, v, w};
-}
-
-// A point attached to the mesh surface: three vertices and barycentric weights.
-struct SurfacePoint {
-  std::array<int, 3> vertex{};
-  Eigen::Vector3d weight = Eigen::Vector3d::Zero();
-  Eigen::Vector3d on(const Eigen::Matrix3Xf& positions) const {
-    Eigen::Vector3d p = Eigen::Vector3d::Zero();
-    for (int i = 0; i < 3; ++i) p += weight[i] * positions.col(vertex[i]).cast<double>();
-    return p;
-  }
-};
-
-inline SurfacePoint nearestSurfacePoint(const core::rig::TriMesh& mesh, const Eigen::Vector3d& p) {
-  SurfacePoint best;
-  double best_d = std::numeric_limits<double>::infinity();
-  for (int t = 0; t < mesh.triangleCount(); ++t) {
-    SurfacePoint s;
-    for (int i = 0; i < 3; ++i) s.vertex[i] = mesh.triangles(i, t);
-    const auto corner = [&](int i) { return Eigen::Vector3d(mesh.positions_mm.col(s.vertex[i]).cast<double>()); };
-    s.weight = closestBarycentric(p, corner(0), corner(1), corner(2));
-    const double d = (s.on(mesh.positions_mm) - p).squaredNorm();
-    if (d < best_d) best_d = d, best = s;
-  }
-  return best;
-}
+using core::rig::SurfacePoint;
 
 // How one mesh point follows one coil over a sweep.
 struct Tracking {
-  double bind_gap_mm = 0;          // coil to the point at bind
+  double bind_gap_mm = 0;          // coil to the point in the rig evaluated at the bind pose
   std::array<double, 3> r{};       // Pearson per axis (head frame x, y, z)
   double mean_offset_mm = 0;       // mean |point - coil| (the paper's offset)
   double mean_tracking_mm = 0;     // mean |(point - point_bind) - (coil - coil_bind)|
@@ -260,6 +205,7 @@ struct Tracking {
 struct CoilFigures {
   std::string coil;
   int vertex = -1;                   // the nearest rest vertex (the paper's "corresponding vertex")
+  double rest_gap_mm = 0;            // that vertex to the coil on the rest mesh (bind_gap: at the bind frame)
   std::array<double, 3> range_mm{};  // coil's range of motion per axis (max - min)
   Tracking nearest;                  // that vertex
   Tracking attached;                 // the surface point nearest the coil at bind, carried by its triangle
@@ -268,6 +214,8 @@ struct CoilFigures {
 
 struct SweepFigures {
   int samples = 0;  // samples evaluated (all three coils valid)
+  // Coil pins (0 without): the largest anchor residual they corrected per frame, max and mean.
+  double max_pin_correction_mm = 0, mean_pin_correction_mm = 0;
   std::array<CoilFigures, 3> coils;
   Eigen::Isometry3d head_to_rig = Eigen::Isometry3d::Identity();
   double meanR(bool attached = false) const {
@@ -347,29 +295,37 @@ inline SweepFigures evaluateSweep(core::rig::Rig& rig, const Sweep& sweep, const
   f.head_to_rig = to_rig;
   const Eigen::Matrix3Xf& rest = rig.tongueRest().positions_mm;
   std::array<SurfacePoint, 3> surface;
+  // Bind references: the rig evaluated at the bind pose (the rest mesh, unless coil pins close
+  // the bind-time coil-surface gap).
+  core::rig::RigFrame frame = rig.makeFrame();
+  rig.evaluate(coils, frame);
+  const Eigen::Matrix3Xf& at_bind = frame.tongue_pos_mm;
   std::array<Eigen::Vector3d, 3> vertex_bind, surface_bind;  // head frame
   for (int k = 0; k < 3; ++k) {
     CoilFigures& c = f.coils[k];
     c.coil = kCoils[k];
     c.bind_rig_mm = coils.col(slot[k]);
     c.vertex = nearestVertex(rest, c.bind_rig_mm);
-    surface[k] = nearestSurfacePoint(rig.tongueRest(), c.bind_rig_mm);
-    vertex_bind[k] = to_head * Eigen::Vector3d(rest.col(c.vertex).cast<double>());
-    surface_bind[k] = to_head * surface[k].on(rest);
+    surface[k] = core::rig::nearestSurfacePoint(rig.tongueRest(), c.bind_rig_mm);
+    c.rest_gap_mm = (rest.col(c.vertex).cast<double>() - c.bind_rig_mm).norm();
+    vertex_bind[k] = to_head * Eigen::Vector3d(at_bind.col(c.vertex).cast<double>());
+    surface_bind[k] = to_head * surface[k].on(at_bind);
   }
   std::array<TrackAccumulator, 3> nearest, attached;
-  core::rig::RigFrame frame = rig.makeFrame();
   for (const Eigen::Matrix3d& s : sweep.coils_mm) {
     if (!s.allFinite()) continue;
     for (int k = 0; k < 3; ++k) coils.col(slot[k]) = to_rig * Eigen::Vector3d(s.col(k));
     rig.evaluate(coils, frame);
     ++f.samples;
+    f.max_pin_correction_mm = std::max(f.max_pin_correction_mm, static_cast<double>(frame.pin_max_correction_mm));
+    f.mean_pin_correction_mm += frame.pin_max_correction_mm;
     for (int k = 0; k < 3; ++k) {
       const Eigen::Vector3d v = to_head * Eigen::Vector3d(frame.tongue_pos_mm.col(f.coils[k].vertex).cast<double>());
       nearest[k].add(s.col(k), v, bind_head.col(k), vertex_bind[k]);
       attached[k].add(s.col(k), to_head * surface[k].on(frame.tongue_pos_mm), bind_head.col(k), surface_bind[k]);
     }
   }
+  if (f.samples > 0) f.mean_pin_correction_mm /= f.samples;
   for (int k = 0; k < 3; ++k) {
     CoilFigures& c = f.coils[k];
     c.nearest = nearest[k].finish((vertex_bind[k] - bind_head.col(k)).norm());

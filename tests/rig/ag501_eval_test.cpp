@@ -1,5 +1,6 @@
 // The seed paper's rig evaluation on the real AG501 sweeps (tests/rig/ag501_eval_support.hpp,
-// docs/rig-evaluation.md), with config/rigs/ag501-greek.json. The paper reports a mean
+// docs/rig-evaluation.md), with config/rigs/ag501-greek.json: as shipped (coil pins, joints at
+// curve parameters) and as the paper's rig (no pins, Blender's joints). The paper reports a mean
 // coil-vertex correlation of 0.95 (per axis 0.89-0.99); these are the figures our rig reaches,
 // as floors a regression would break. Skipped without ../shared/data.
 #include "server/core/rig/io/rig_file.hpp"
@@ -23,10 +24,21 @@ struct Loaded {
   static std::string path() { return (test::sourceDir() / "config/rigs/ag501-greek.json").string(); }
 };
 
-test::ag501::SweepFigures evaluate(const char* sweep_name, bool curve_parameter_joints = false) {
+// The paper's rig: joints at arc-length fractions as Blender, no coil pins.
+struct Variant {
+  bool curve_parameter_joints = false;
+  bool pins = false;
+};
+constexpr Variant kShipped{true, true};  // config/rigs/ag501-greek.json as it is
+
+test::ag501::SweepFigures evaluate(const char* sweep_name, Variant v = {}) {
   static const Loaded loaded;
   core::rig::io::LoadedRig file = loaded.rig;
-  file.file.rig.chain.curve_parameter_joints = curve_parameter_joints;
+  EXPECT_TRUE(file.file.rig.chain.curve_parameter_joints == kShipped.curve_parameter_joints &&
+              file.file.rig.pins.enabled == kShipped.pins)
+      << "ag501-greek.json changed: update kShipped";
+  file.file.rig.chain.curve_parameter_joints = v.curve_parameter_joints;
+  file.file.rig.pins.enabled = v.pins;
   core::rig::Rig rig = core::rig::io::makeRig(file, Loaded::path());
   const test::ag501::Sweep sweep =
       test::ag501::readHeadCorrectedSweep((test::sharedDataDir() / "ag501-greek" / sweep_name).string());
@@ -55,6 +67,35 @@ void expectPaperLevelOrBetter(const test::ag501::SweepFigures& f, std::size_t sa
 }
 
 }  // namespace
+
+// The shipped rig: the surface is pinned to the coils, so what is left of the offset is the
+// distance from the coil to the nearest vertex of the 3 k-vertex mesh; the pins' own work (how
+// far the rig alone is from the coils) must stay moderate.
+void expectPinnedSurfaceOnTheCoils(const test::ag501::SweepFigures& f) {
+  double offset = 0;
+  for (const auto& c : f.coils) {
+    SCOPED_TRACE(c.coil);
+    for (double r : c.nearest.r) EXPECT_GE(r, 0.998);
+    EXPECT_LT(c.attached.mean_offset_mm, 0.15);  // the anchor is on the coil
+    EXPECT_LT(c.attached.max_tracking_mm, 0.5);
+    EXPECT_LT(c.nearest.bind_gap_mm, 1.0);       // mesh sampling
+    EXPECT_LT(c.nearest.max_tracking_mm, 0.8);
+    offset += c.nearest.mean_offset_mm / 3;
+  }
+  EXPECT_LT(offset, 1.0);  // the target
+  EXPECT_LT(f.mean_pin_correction_mm, 2.0);
+  EXPECT_LT(f.max_pin_correction_mm, 4.0);
+}
+
+TEST(Ag501Eval, ShippedRigPutsTheSurfaceOnTheCoils) {
+  for (const char* name : {"0021.pos", "0022.pos"}) {
+    EMALIVE_REQUIRE_SHARED_FILE(std::string("ag501-greek/") + name);
+    SCOPED_TRACE(name);
+    const auto f = evaluate(name, kShipped);
+    expectPinnedSurfaceOnTheCoils(f);
+    EXPECT_GT(f.mean_pin_correction_mm, 0.3);  // the pins do work: the rig alone is ~1 mm off
+  }
+}
 
 TEST(Ag501Eval, Sweep0021TracksTheCoilsBetterThanThePaper) {
   EMALIVE_REQUIRE_SHARED_FILE("ag501-greek/0021.pos");
@@ -97,8 +138,8 @@ TEST(Ag501Eval, JointsAtCurveParametersTrackTheBackCoilsCloser) {
   for (const char* name : {"0021.pos", "0022.pos"}) {
     EMALIVE_REQUIRE_SHARED_FILE(std::string("ag501-greek/") + name);
     SCOPED_TRACE(name);
-    const auto blender = evaluate(name, false);
-    const auto f = evaluate(name, true);
+    const auto blender = evaluate(name, {false, false});
+    const auto f = evaluate(name, {true, false});
     EXPECT_GE(f.meanR(false), 0.985);
     EXPECT_GT(f.meanR(false), blender.meanR(false));
     double offset = 0, attached = 0;

@@ -43,9 +43,10 @@ TEST(RigRealTime, EvaluateDoesNotAllocate) {
   }
 }
 
-TEST(RigRealTime, EvaluateWithCollisionDoesNotAllocate) {
+TEST(RigRealTime, EvaluateWithCollisionAndPinsDoesNotAllocate) {
   assets::DemoAssets a = assets::makeDemoAssets();
   a.rig.collision.enabled = true;
+  a.rig.pins.enabled = true;
   Rig rig(a.rig, a.tongue, a.maxilla, a.mandible);
   RigFrame f = rig.makeFrame();
   Eigen::Matrix3Xd c = rig.bindPose();
@@ -59,4 +60,5 @@ TEST(RigRealTime, EvaluateWithCollisionDoesNotAllocate) {
   }
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_GT(pushed, 0);  // the contact path ran
+  EXPECT_GT(f.pin_max_correction_mm, 0.0f);  // and the pins
 }

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <memory>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 namespace emalive::core::registration {
 
@@ -17,6 +19,7 @@ struct Candidate {
   Isometry3d S;  // head -> scan
   double cost = 0;
   bool far_origin = false;  // the head origin lies farther than incisor_max_mm from the scan
+  bool reversed = false;    // the arch is back to front (ArchWidths)
 };
 
 // Head-frame x of the scan's most anterior vertex under S (head -> scan): the upper incisors' labial
@@ -28,9 +31,30 @@ double anteriorExtent(const Eigen::Matrix3Xd& vertices, const Isometry3d& S) {
   return x;
 }
 
+// A reversed arch ranks last: it is intrinsic to the scan, whereas the origin depends on how the
+// head frame was defined (a bite plate's front sensor, a reference coil on the gum).
 bool better(const Candidate& x, const Candidate& y) {
+  if (x.reversed != y.reversed) return !x.reversed;
   if (x.far_origin != y.far_origin) return !x.far_origin;
   return x.cost < y.cost;
+}
+
+Candidate rank(const Eigen::Matrix3Xd& vertices, const Isometry3d& S, double cost, const PalateRegistrationOptions& o) {
+  const bool far = std::abs(anteriorExtent(vertices, S)) > o.incisor_max_mm;
+  return {S, cost, far, o.rank_by_arch && archWidths(vertices, S.inverse(), o.arch_width_percentile).reversed()};
+}
+
+// Spread between the (1 - p) and p percentiles of y (0 when empty); ranks symmetric (k, n-1-k),
+// so that the spread of -y is that of y.
+double spread(std::vector<double> y, double p) {
+  if (y.empty()) return 0;
+  const std::size_t last = y.size() - 1;
+  const auto lo = std::min(static_cast<std::size_t>(std::lround(std::min(p, 1 - p) * double(last))), last / 2);
+  const std::size_t hi = last - lo;
+  std::nth_element(y.begin(), y.begin() + static_cast<std::ptrdiff_t>(hi), y.end());
+  const double y_hi = y[hi];
+  std::nth_element(y.begin(), y.begin() + static_cast<std::ptrdiff_t>(lo), y.end());
+  return y_hi - y[lo];
 }
 
 std::string mm(double v) {
@@ -51,6 +75,21 @@ std::vector<Vector3d> planePoints(const std::vector<Vector3d>& contour, double y
 }
 
 }  // namespace
+
+ArchWidths archWidths(const Eigen::Matrix3Xd& vertices, const Isometry3d& T, double percentile) {
+  ArchWidths w;
+  if (vertices.cols() == 0) return w;
+  const Eigen::Matrix3Xd head = T * vertices;
+  const double x_min = head.row(0).minCoeff(), x_max = head.row(0).maxCoeff(), quarter = 0.25 * (x_max - x_min);
+  std::vector<double> front, back;
+  for (Eigen::Index v = 0; v < head.cols(); ++v) {
+    if (head(0, v) >= x_max - quarter) front.push_back(head(1, v));
+    if (head(0, v) <= x_min + quarter) back.push_back(head(1, v));
+  }
+  w.front_mm = spread(std::move(front), percentile);
+  w.back_mm = spread(std::move(back), percentile);
+  return w;
+}
 
 FitStats fitStats(const std::vector<double>& d, double inlier_mm) {
   FitStats s;
@@ -125,8 +164,7 @@ PalateRegistration registerPalate(const Eigen::Matrix3Xd& vertices, const Eigen:
           S.linear() = R;
           S.translation() = mid + R * (Vector3d(dx, 0, dz) - c_mean);
           const IcpResult res = rigidIcp(contour, surface, S, coarse, &rows);
-          const bool far = std::abs(anteriorExtent(vertices, res.S)) > o.incisor_max_mm;
-          candidates.push_back({res.S, res.cost, far});
+          candidates.push_back(rank(vertices, res.S, res.cost, o));
           ++out.starts;
         }
       }
@@ -143,7 +181,7 @@ PalateRegistration registerPalate(const Eigen::Matrix3Xd& vertices, const Eigen:
   candidates.resize(std::min<std::size_t>(candidates.size(), static_cast<std::size_t>(std::max(1, o.refined_starts))));
 
   IcpResult best;
-  Candidate best_rank{Isometry3d::Identity(), std::numeric_limits<double>::infinity(), true};
+  Candidate best_rank{Isometry3d::Identity(), std::numeric_limits<double>::infinity(), true, true};
   for (const Candidate& c : candidates) {
     IcpResult res;
     Isometry3d S = c.S;
@@ -158,10 +196,10 @@ PalateRegistration registerPalate(const Eigen::Matrix3Xd& vertices, const Eigen:
       S = res.S;
     }
     if (region_size < o.min_region_triangles) continue;
-    const Candidate rank{res.S, res.cost, std::abs(anteriorExtent(vertices, res.S)) > o.incisor_max_mm};
-    if (best.distance_mm.empty() || better(rank, best_rank)) {
+    const Candidate refined = rank(vertices, res.S, res.cost, o);
+    if (best.distance_mm.empty() || better(refined, best_rank)) {
       best = res;
-      best_rank = rank;
+      best_rank = refined;
       out.region_triangles = region_size;
     }
   }
@@ -172,6 +210,12 @@ PalateRegistration registerPalate(const Eigen::Matrix3Xd& vertices, const Eigen:
   }
   out.T_head_mesh = best.S.inverse();
   out.origin_distance_mm = anteriorExtent(vertices, best.S);
+  out.arch = archWidths(vertices, out.T_head_mesh, o.arch_width_percentile);
+  out.arch_reversed = out.arch.reversed();
+  if (out.arch_reversed && o.rank_by_arch)
+    out.warning = "every fit found puts the maxilla back to front (its front quarter, " + mm(out.arch.front_mm) +
+                  " wide, is wider than its back quarter, " + mm(out.arch.back_mm) +
+                  "): the contour does not match this palate, or the scan is not a maxilla";
   out.converged = best.converged;
   out.iterations = best.iterations;
   out.distance_mm = best.distance_mm;

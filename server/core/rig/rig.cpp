@@ -107,6 +107,16 @@ void Rig::bind(const Eigen::Matrix3Xd& coils_mm) {
       hook_factor_[h][k] = hookFactor(hd.falloff, hd.strength, hd.radius_mm, d);
     }
   }
+  if (description_.pins.enabled) {
+    std::vector<int> slots;
+    if (description_.pins.sensors.empty())
+      for (const HookDescription& h : description_.hooks) {
+        const int s = sensorIndex(h.sensor);
+        if (std::find(slots.begin(), slots.end(), s) == slots.end()) slots.push_back(s);
+      }
+    for (const std::string& name : description_.pins.sensors) slots.push_back(sensorIndex(name));
+    pins_ = CoilPins(tongue_, slots, bind_mm_, {description_.pins.radius_mm, description_.pins.snap_mm});
+  }
   bound_ = true;
 }
 
@@ -225,6 +235,9 @@ void Rig::evaluate(const Eigen::Matrix3Xd& coils_mm, RigFrame& out) {
   } else {
     dqs_.skin(chain_.rest().data(), out.bones.data(), out.tongue_pos_mm, out.tongue_normals);
   }
+  // Pins before collision: the surface goes through the coils, then out of the palate and teeth.
+  out.pin_max_correction_mm =
+      bound_ && !pins_.empty() ? pins_.apply(c, out.tongue_pos_mm, out.tongue_normals).max_correction_mm : 0.0f;
   const CollisionStats cs =
       collide_ ? collider_.apply(out.T_head_mandible, out.tongue_pos_mm, out.tongue_normals)
                : CollisionStats{};

@@ -2,11 +2,13 @@
 // The articulatory rig of Steiner, Richmond & Ouni (2013): a NURBS curve under the tongue
 // surface whose control points are hooked to the tongue coils, a bone chain following it by
 // Blender's spline IK, the tongue mesh skinned to the chain by baked envelope weights, and the
-// mandible rotating about a hinge tracking the lower-incisor coil.
+// mandible rotating about a hinge tracking the lower-incisor coil. Beyond the paper: coil pins
+// (the surface passes through the tongue coils) and collision with the palate and teeth.
 //
 // Set-up (constructor, bind, setJawHinge) may throw RigError; evaluate() never throws and never
 // allocates once `out` came from makeFrame().
 #include "server/core/rig/arc_length_polyline.hpp"
+#include "server/core/rig/coil_pins.hpp"
 #include "server/core/rig/envelope.hpp"
 #include "server/core/rig/jaw_hinge.hpp"
 #include "server/core/rig/nurbs_curve.hpp"
@@ -39,6 +41,8 @@ struct RigFrame {
   int collision_pushed_vertices = 0;
   int collision_moved_vertices = 0;
   float collision_max_penetration_mm = 0.0f;
+  // Coil pins (zero when the rig has none): the largest anchor residual corrected (mm).
+  float pin_max_correction_mm = 0.0f;
 };
 
 class Rig {
@@ -62,6 +66,9 @@ class Rig {
   const ArcLengthPolyline& restCurve() const { return rest_polyline_; }
   // The collision pass, or nullptr when description().collision is disabled.
   const TongueCollider* collider() const { return collide_ ? &collider_ : nullptr; }
+  // The coil pins of the current bind, or nullptr when description().pins is disabled or the
+  // rig is not bound.
+  const CoilPins* pins() const { return pins_.empty() ? nullptr : &pins_; }
 
   // Binds: these coil positions (3 × sensorCount, mm) correspond to the rest meshes. Throws
   // RigError on a non-finite coordinate. Re-binding is allowed at any time.
@@ -107,6 +114,7 @@ class Rig {
   std::vector<bool> jaw_carried_;
   bool collide_ = false;
   TongueCollider collider_;
+  CoilPins pins_;  // rebuilt at every bind
 };
 
 }  // namespace emalive::core::rig

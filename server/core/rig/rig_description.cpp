@@ -2,6 +2,7 @@
 
 #include "server/core/rig/nurbs_curve.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace emalive::core::rig {
@@ -85,6 +86,17 @@ std::string RigDescription::validate() const {
     if (!(c.voxel_mm >= 0.1 && c.voxel_mm <= 10.0)) return "collision.voxel_mm: must be in 0.1..10";
     if (!(c.reach_mm > 0.0) || !std::isfinite(c.reach_mm)) return "collision.reach_mm: must be > 0";
     if (!c.maxilla && !c.mandible) return "collision.meshes: name maxilla and/or mandible";
+  }
+  if (pins.enabled) {
+    if (!(pins.radius_mm > 0.0 && pins.radius_mm <= 200.0)) return "pins.radius_mm: must be in (0, 200]";
+    if (!(pins.snap_mm >= 0.0 && pins.snap_mm <= 50.0)) return "pins.snap_mm: must be in [0, 50]";
+    for (std::size_t i = 0; i < pins.sensors.size(); ++i) {
+      const std::string& name = pins.sensors[i];
+      const bool hooked = std::any_of(hooks.begin(), hooks.end(), [&](const HookDescription& h) { return h.sensor == name; });
+      if (!hooked) return idx("pins.sensors", i) + ": \"" + name + "\" is not a hook sensor";
+      for (std::size_t k = 0; k < i; ++k)
+        if (pins.sensors[k] == name) return idx("pins.sensors", i) + ": \"" + name + "\" listed twice";
+    }
   }
   for (std::size_t i = 0; i < bind_pose_mm.size(); ++i)
     if (!bind_pose_mm[i].second.allFinite())

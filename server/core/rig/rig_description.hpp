@@ -62,6 +62,15 @@ struct CollisionDescription {
   bool keep_rest_contact = true;  // rest-pose contact is the rest shape (CollisionSettings)
 };
 
+// Coil pins (CoilPins): the skinned surface is corrected so that it passes through the tongue
+// coils. Off unless the rig file has a `pins` section.
+struct PinDescription {
+  bool enabled = false;
+  double radius_mm = 20.0;           // support radius of each pin's correction
+  double snap_mm = 2.0;              // bind-time coil-surface gap closed, at most
+  std::vector<std::string> sensors;  // pinned coils; empty: every hook sensor
+};
+
 struct RigDescription {
   CurveDescription curve;
   std::vector<HookDescription> hooks;
@@ -70,6 +79,7 @@ struct RigDescription {
   SkinningMethod skinning = SkinningMethod::Linear;
   JawDescription jaw;
   CollisionDescription collision;
+  PinDescription pins;
   Eigen::Vector3d lateral = Eigen::Vector3d::UnitY();  // bones' X axes (roll reference)
   // Coil positions matching the rest meshes; when given, the rig starts bound to them.
   std::vector<std::pair<std::string, Eigen::Vector3d>> bind_pose_mm;

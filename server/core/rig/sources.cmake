@@ -2,6 +2,7 @@
 target_sources(emalive_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/arc_length_polyline.cpp
   ${CMAKE_CURRENT_LIST_DIR}/bind_pose.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/coil_pins.cpp
   ${CMAKE_CURRENT_LIST_DIR}/envelope.cpp
   ${CMAKE_CURRENT_LIST_DIR}/hook.cpp
   ${CMAKE_CURRENT_LIST_DIR}/jaw_hinge.cpp
@@ -12,6 +13,7 @@ target_sources(emalive_core PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/signed_distance_field.cpp
   ${CMAKE_CURRENT_LIST_DIR}/skinning.cpp
   ${CMAKE_CURRENT_LIST_DIR}/spline_ik.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/surface_point.cpp
   ${CMAKE_CURRENT_LIST_DIR}/tongue_collider.cpp
   ${CMAKE_CURRENT_LIST_DIR}/tri_mesh.cpp)
 # Procedural demo anatomy (pure geometry) for config/assets.

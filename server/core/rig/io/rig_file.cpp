@@ -110,7 +110,7 @@ RigFile parseRigFile(std::string_view text, const std::string& file) {
   const Parser p(file);
   p.object(root, "(top level)");
   p.onlyKeys(root, "", {"format", "version", "units", "comment", "meshes", "curve", "hooks",
-                        "chain", "envelope", "skinning", "jaw", "collision", "lateral",
+                        "chain", "envelope", "skinning", "jaw", "collision", "pins", "lateral",
                         "bind_pose"});
   if (p.string(p.required(root, "", "format"), "format") != "emalive-rig")
     p.fail("format", "\"emalive-rig\"", &root["format"]);
@@ -289,6 +289,20 @@ RigFile parseRigFile(std::string_view text, const std::string& file) {
     if (const Json* j = p.optional(c, "keep_rest_contact"))
       cd.keep_rest_contact = p.boolean(*j, "collision.keep_rest_contact");
   }
+  if (const Json* pj = p.optional(root, "pins"); pj && !pj->is_null()) {
+    const Json& pins = p.object(*pj, "pins");
+    p.onlyKeys(pins, "pins", {"enabled", "radius_mm", "snap_mm", "sensors"});
+    PinDescription& pd = d.pins;
+    pd.enabled = true;  // a pins section means pins unless it says otherwise
+    if (const Json* j = p.optional(pins, "enabled")) pd.enabled = p.boolean(*j, "pins.enabled");
+    if (const Json* j = p.optional(pins, "radius_mm")) pd.radius_mm = p.number(*j, "pins.radius_mm");
+    if (const Json* j = p.optional(pins, "snap_mm")) pd.snap_mm = p.number(*j, "pins.snap_mm");
+    if (const Json* j = p.optional(pins, "sensors")) {
+      if (!j->is_array()) p.fail("pins.sensors", "an array of hook sensor names", j);
+      for (std::size_t i = 0; i < j->size(); ++i)
+        pd.sensors.push_back(p.string((*j)[i], "pins.sensors[" + std::to_string(i) + "]"));
+    }
+  }
   if (const Json* j = p.optional(root, "lateral")) d.lateral = p.vec3(*j, "lateral");
   if (const Json* bj = p.optional(root, "bind_pose")) {
     const Json& b = p.object(*bj, "bind_pose");
@@ -432,6 +446,14 @@ std::string writeRigFile(const RigFile& f) {
     col["reach_mm"] = c.reach_mm;
     col["keep_rest_contact"] = c.keep_rest_contact;
     j["collision"] = col;
+  }
+  if (d.pins.enabled) {
+    OJson pins;
+    pins["enabled"] = true;
+    pins["radius_mm"] = d.pins.radius_mm;
+    pins["snap_mm"] = d.pins.snap_mm;
+    if (!d.pins.sensors.empty()) pins["sensors"] = d.pins.sensors;
+    j["pins"] = pins;
   }
   j["lateral"] = v3(d.lateral);
   OJson bind = OJson::object();
