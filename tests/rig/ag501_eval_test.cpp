@@ -116,6 +116,7 @@ TEST(Ag501Eval, TheDefaultMngu0HookLayoutWithRenamedCoilsTracksWorse) {
   const std::map<std::string, std::string> rename{{"T1", "TT"}, {"T2", "TD"}, {"T3", "TB"}};
   for (auto& h : d.hooks) h.sensor = rename.at(h.sensor);
   d.jaw.sensor.clear();
+  d.pins.enabled = false;  // the paper's rig: hooks, spline IK and envelopes only
   Eigen::Matrix3d bind;
   std::vector<std::pair<std::string, Eigen::Vector3d>> pose;
   for (const auto& [name, p] : d.bind_pose_mm)

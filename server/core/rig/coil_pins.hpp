@@ -15,9 +15,11 @@
 //
 // Anchor (set at bind): the rest-surface point nearest the coil's bind position, carried by its
 // triangle. Target per frame: the coil minus the part of the bind-time coil-surface gap that is
-// kept: a gap up to snap_mm is closed at bind (the surface is brought onto the coil, a local
-// per-speaker fit of the mesh); of a larger gap (a coil off the mesh: a poor registration) only
-// snap_mm is closed, so the mesh is never pulled far out of shape.
+// kept. With snap_mm = 0 the whole gap is kept: the bind pose gives the rest mesh exactly and
+// the pins correct displacements only. With snap_mm > 0 a gap up to snap_mm is closed at bind
+// (the surface is brought onto the coil: a local per-speaker fit of the mesh); of a larger gap
+// (a coil off the mesh: a poor registration) only snap_mm is closed, so the mesh is never pulled
+// far out of shape.
 // Normals: first-order, n' = normalise(n − Σ_j ∇φ_j (α_j · n)), the kernel gradient mapped into
 // the deformed frame by the anchor triangle's deformation gradient (J⁻ᵀ).
 // Set-up (constructor) allocates; apply() is allocation-free.
@@ -32,7 +34,7 @@ namespace emalive::core::rig {
 
 struct PinSettings {
   double radius_mm = 20.0;  // support radius of each pin's correction
-  double snap_mm = 2.0;     // bind-time coil-surface gap closed (at most); 0 = keep the gap
+  double snap_mm = 0.0;     // bind-time coil-surface gap closed (at most); 0 = keep the gap
 };
 
 struct Pin {

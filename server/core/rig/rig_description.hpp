@@ -67,7 +67,9 @@ struct CollisionDescription {
 struct PinDescription {
   bool enabled = false;
   double radius_mm = 20.0;           // support radius of each pin's correction
-  double snap_mm = 2.0;              // bind-time coil-surface gap closed, at most
+  // Bind-time coil-surface gap closed, at most. 0 (default): the bind pose is the rest mesh, as
+  // in the paper; > 0 fits the mesh locally onto coils that registration left off its surface.
+  double snap_mm = 0.0;
   std::vector<std::string> sensors;  // pinned coils; empty: every hook sensor
 };
 

@@ -477,6 +477,8 @@ RigDescription defaultRigDescription(const DemoAssets& assets) {
   RigDescription d = assets.rig;
   d.collision = CollisionDescription{};
   d.collision.enabled = true;
+  d.pins = PinDescription{};
+  d.pins.enabled = true;
   return d;
 }
 

@@ -22,8 +22,9 @@ struct DemoAssets {
 };
 
 DemoAssets makeDemoAssets();
-// The default rig (config/rigs/mngu0.json, the rig of `emalive serve`): the demo rig with
-// collision against the maxilla and the mandible, CollisionDescription's defaults.
+// The default rig (config/rigs/mngu0.json, the rig of `emalive serve`): the demo rig (the
+// paper's, which the Blender cross-check rebuilds) plus what goes beyond the paper: collision
+// against the maxilla and the mandible and coil pins on the tongue coils, at their defaults.
 RigDescription defaultRigDescription(const DemoAssets& assets);
 
 // The pieces, for tests.
