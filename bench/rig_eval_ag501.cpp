@@ -2,7 +2,8 @@
 // per sweep and tongue coil, Pearson r per head-frame axis between the coil's trajectory and its
 // corresponding vertex's, the coil's range of motion, and the mean coil-vertex offsets.
 //
-//   rig_eval_ag501 [--rig RIG.json] [--bind-samples N] [--verbose] [--curve-parameter-joints] [SWEEP.pos ...]
+//   rig_eval_ag501 [--rig RIG.json] [--bind-samples N] [--verbose] [--curve-parameter-joints|--blender-joints]
+//                  [--pins|--no-pins] [--snap-mm MM] [SWEEP.pos ...]
 // Defaults: config/rigs/ag501-greek.json of the source tree, the first 250 samples, and both
 // sweeps of ../shared/data/ag501-greek.
 #include "server/core/rig/io/rig_file.hpp"
@@ -21,7 +22,8 @@ using namespace emalive;
 int main(int argc, char** argv) {
   std::string rig_path = std::string(EMALIVE_SOURCE_DIR) + "/config/rigs/ag501-greek.json";
   int bind_samples = test::ag501::kBindSamples;
-  bool verbose = false, curve_joints = false, no_pins = false, pins = false;
+  bool verbose = false, curve_joints = false, blender_joints = false, no_pins = false, pins = false;
+  double snap_mm = -1;  // < 0: the rig file's
   std::vector<std::string> sweeps;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--rig") && i + 1 < argc) rig_path = argv[++i];
@@ -29,9 +31,11 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--verbose")) verbose = true;
     else if (!std::strcmp(argv[i], "--curve-parameter-joints")) curve_joints = true;
     else if (!std::strcmp(argv[i], "--no-pins")) no_pins = true;
+    else if (!std::strcmp(argv[i], "--blender-joints")) blender_joints = true;
     else if (!std::strcmp(argv[i], "--pins")) pins = true;
+    else if (!std::strcmp(argv[i], "--snap-mm") && i + 1 < argc) snap_mm = std::atof(argv[++i]);
     else if (argv[i][0] == '-') {
-      std::fprintf(stderr, "usage: %s [--rig RIG.json] [--bind-samples N] [--verbose] [--curve-parameter-joints] [--pins|--no-pins] [SWEEP.pos ...]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--rig RIG.json] [--bind-samples N] [--verbose] [--curve-parameter-joints|--blender-joints] [--pins|--no-pins] [--snap-mm MM] [SWEEP.pos ...]\n", argv[0]);
       return 2;
     } else sweeps.push_back(argv[i]);
   }
@@ -40,12 +44,13 @@ int main(int argc, char** argv) {
       sweeps.push_back(std::string(EMALIVE_SHARED_DATA_DIR) + "/ag501-greek/" + name);
   try {
     core::rig::io::LoadedRig loaded = core::rig::io::loadRigFile(rig_path);
-    // Not yet a rig-file key: joints at fixed curve parameters instead of Blender's arc-length
-    // fractions (ChainSettings::curve_parameter_joints).
+    // Overrides of the rig file: joints at curve parameters or at Blender's arc-length fractions
+    // (chain.joints), coil pins on/off (pins), the bind-time snap (pins.snap_mm).
     loaded.file.rig.chain.curve_parameter_joints = loaded.file.rig.chain.curve_parameter_joints || curve_joints;
-    // --no-pins: the paper's rig alone (no coil pins), whatever the rig file says.
     if (pins) loaded.file.rig.pins.enabled = true;
     if (no_pins) loaded.file.rig.pins.enabled = false;
+    if (blender_joints) loaded.file.rig.chain.curve_parameter_joints = false;
+    if (snap_mm >= 0) loaded.file.rig.pins.snap_mm = snap_mm;
     Eigen::Matrix3d rig_bind;
     for (int k = 0; k < 3; ++k) {
       bool found = false;

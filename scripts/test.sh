@@ -82,7 +82,7 @@ if [ $release = 1 ]; then
   # The fault-injection and security tests append their rows to $EMALIVE_RELIABILITY_DIR/*.tsv:
   # start from empty files (the rows of the other scripts are kept).
   for f in build/reliability/*.tsv; do
-    case "$(basename "$f")" in asan.tsv|tsan.tsv|soak.tsv|fuzz.tsv) ;; *) rm -f "$f" ;; esac
+    case "$(basename "$f")" in asan.tsv|asan-serve.tsv|tsan.tsv|soak.tsv|fuzz.tsv) ;; *) rm -f "$f" ;; esac
   done
   EMALIVE_RELIABILITY_DIR="$PWD/build/reliability" \
     ctest --test-dir build/release --output-on-failure -j "$jobs" || failed+=(release-ctest)
@@ -105,6 +105,7 @@ san_flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DEMALIVE_BENCH=OFF
 
 if [ $asan = 1 ]; then
   sanitizer_env=(
+    "EMALIVE_UNDER_SANITIZER=address"
     "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:log_path=$PWD/build/asan/sanitizer-reports/asan"
     "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:log_path=$PWD/build/asan/sanitizer-reports/ubsan"
     "LSAN_OPTIONS=suppressions=$PWD/tests/sanitizers/lsan.supp")
@@ -114,16 +115,20 @@ if [ $asan = 1 ]; then
   cmake --build build/asan -j "$jobs"
   build_min=$(minutes $((SECONDS - t)))
   lap "asan build"
-  # Left out of this run, with the reason:
-  #  - the serve scripts (server.*, faults.*, security.*): `serve` builds the demo rig's collision
-  #    fields at start, ~30 s under ASan, beyond their start timeouts; the daemon, hub and
-  #    recorder run under ASan in-process (faults_usb_replug_test, server_hub_test, ...).
-  #  - the umockdev tests run next without log_path: opening the report file at sanitizer start
+  # In two more runs, with the reasons:
+  #  - the serve scripts (server.*, faults.*, security.*) run next, one at a time: each starts
+  #    `emalive serve` (and often fake-device and Python clients) against real-time checks, and
+  #    two of them side by side under ASan starve each other on 2 cores. EMALIVE_UNDER_SANITIZER
+  #    tells them to skip only checks of arrival timing (docs/reliability.md).
+  #  - the umockdev tests run last without log_path: opening the report file at sanitizer start
   #    goes through umockdev's preloaded open() before it is ready and crashes. Their reports go
   #    to stderr and abort the test (abort_on_error / halt_on_error), so they still fail on one.
+  serve_scripts='^(server|faults|security)\.'
   sanitizerPart asan build/asan \
-    "clang ASan + UBSan: the whole ctest suite but the serve scripts, fuzz targets ${EMALIVE_FUZZ_SECONDS:-10} s each" "$build_min" \
-    -E '^(server|faults|security)\.|^(UsbSourceTest|UsbReplug)\.'
+    "clang ASan + UBSan: the whole ctest suite, fuzz targets ${EMALIVE_FUZZ_SECONDS:-10} s each" "$build_min" \
+    -E "$serve_scripts|^(UsbSourceTest|UsbReplug)\\."
+  jobs=1 sanitizerPart asan-serve build/asan "clang ASan + UBSan: the serve scripts, one at a time" "$build_min" \
+    -R "$serve_scripts"
   if ! env ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
       "LSAN_OPTIONS=suppressions=$PWD/tests/sanitizers/lsan.supp" \
       ctest --test-dir build/asan --output-on-failure -R '^(UsbSourceTest|UsbReplug)\.'; then

@@ -168,7 +168,7 @@ void runFakeDevice(const FakeDeviceArgs& a) {
   std::uniform_int_distribution<int> byte(0, 255);
   const double rate = source->rateHz() > 0 ? source->rateHz() : protocol::kAg500RateHz;
   const std::uint64_t stall_every = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(a.stall_every_s * rate));
-  std::uint64_t sent = 0, lost_bytes = 0, corrupted = 0, dropped = 0;
+  std::uint64_t sent = 0, lost_bytes = 0, corrupted = 0, dropped = 0, stalls = 0;
   std::vector<std::uint8_t> out;
   protocol::AmpFrame f;
   while (!g_stop) {
@@ -191,8 +191,10 @@ void runFakeDevice(const FakeDeviceArgs& a) {
     }
     lost_bytes += writeOrLose(fd, out.data(), out.size());
     ++sent;
-    if (a.stall_ms > 0 && sent % stall_every == 0)
+    if (a.stall_ms > 0 && sent % stall_every == 0) {
       std::this_thread::sleep_for(std::chrono::milliseconds(a.stall_ms));
+      ++stalls;
+    }
   }
   source->stop();
   // Let the reader take the last bytes - closing a PTY master discards what its slave has not
@@ -211,7 +213,7 @@ void runFakeDevice(const FakeDeviceArgs& a) {
   sigaction(SIGINT, &old_int, nullptr);
   sigaction(SIGTERM, &old_term, nullptr);
   std::cerr << "emalive fake-device: sent " << sent << " frames; bytes corrupted " << corrupted
-            << ", dropped " << dropped << ", lost (no reader) " << lost_bytes << "\n";
+            << ", dropped " << dropped << ", lost (no reader) " << lost_bytes << "; stalls " << stalls << "\n";
   drivers::SourceStatus st = source->status();
   if (st.state == drivers::SourceState::Error) throw DataError("source failed: " + st.reason);
 }

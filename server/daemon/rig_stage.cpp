@@ -1,11 +1,14 @@
 #include "server/daemon/rig_stage.hpp"
 
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+#include <optional>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
-
-#include <filesystem>
-#include <optional>
 
 #include "server/core/rig/assets/demo_assets.hpp"
 #include "server/core/rig/io/rig_file.hpp"
@@ -26,28 +29,106 @@ bool hasPose(const protocol::CoilPose& c) {
 }  // namespace
 
 // The rig and its meshes: the built-in demo (the default rig, config/rigs/mngu0.json) or a file.
+// The rig is made without collision; `collision` holds what the collider build needs.
 struct RigStage::RigParts {
   std::string name;
   core::rig::TriMesh maxilla, mandible;
   std::optional<core::rig::Rig> rig;
+  std::optional<core::rig::RigDescription> collision;  // the full description, when it collides
+};
+
+// The collider build's state, shared by the stage and the build thread.
+struct RigStage::ColliderBuild {
+  std::atomic<bool> cancel{false};
+  std::mutex mutex;
+  std::condition_variable done_cv;
+  bool done = false;                                 // guarded by mutex
+  std::optional<core::rig::TongueCollider> result;   // guarded by mutex
+  std::string error;                                 // guarded by mutex
+  std::atomic<bool> done_flag{false};                // lock-free check for evaluate()
+  double seconds = 0;
 };
 
 RigStage::RigParts RigStage::loadParts(const std::string& rig_file) {
   RigParts p;
+  auto deferCollision = [&p](core::rig::RigDescription& d) {
+    if (d.collision.enabled) p.collision = d;
+    d.collision.enabled = false;
+  };
   if (rig_file.empty() || rig_file == "demo") {
     auto a = core::rig::assets::makeDemoAssets();
     p.name = "mngu0-demo";
-    p.rig.emplace(core::rig::assets::defaultRigDescription(a), a.tongue, a.maxilla, a.mandible);
+    core::rig::RigDescription d = core::rig::assets::defaultRigDescription(a);
+    deferCollision(d);
+    p.rig.emplace(std::move(d), std::move(a.tongue));
     p.maxilla = std::move(a.maxilla);
     p.mandible = std::move(a.mandible);
     return p;
   }
+  // The rig file's parser has checked that every mesh collision names exists.
   core::rig::io::LoadedRig loaded = core::rig::io::loadRigFile(rig_file);
   p.name = std::filesystem::path(rig_file).stem().string();
+  deferCollision(loaded.file.rig);
   p.rig.emplace(core::rig::io::makeRig(loaded, rig_file));
   p.maxilla = std::move(loaded.maxilla);
   p.mandible = std::move(loaded.mandible);
   return p;
+}
+
+void RigStage::startColliderBuild(RigParts& parts) {
+  if (!parts.collision) return;
+  auto build = std::make_shared<ColliderBuild>();
+  collider_build_ = build;
+  // The thread works on its own copies: nothing but `build` is shared.
+  collider_thread_ = std::thread([build, d = std::move(*parts.collision), tongue = rig_.tongueRest(),
+                                  maxilla = parts.maxilla, mandible = parts.mandible] {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::optional<core::rig::TongueCollider> result;
+    std::string error;
+    try {
+      result = core::rig::Rig::makeCollider(d, tongue, maxilla, mandible, &build->cancel);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    std::lock_guard<std::mutex> lock(build->mutex);
+    build->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    build->result = std::move(result);
+    build->error = std::move(error);
+    build->done = true;
+    build->done_flag.store(true, std::memory_order_release);
+    build->done_cv.notify_all();
+  });
+}
+
+void RigStage::installColliderIfBuilt() {
+  if (!collider_build_ || !collider_build_->done_flag.load(std::memory_order_acquire)) return;
+  {
+    std::lock_guard<std::mutex> lock(collider_build_->mutex);
+    if (collider_build_->result) {
+      rig_.setCollider(std::move(*collider_build_->result));
+      std::fprintf(stderr, "emalive serve: rig %s: collision with palate and teeth on (fields built in %.1f s)\n",
+                   name_.c_str(), collider_build_->seconds);
+    } else {
+      std::fprintf(stderr, "emalive serve: rig %s: collision stays off: %s\n", name_.c_str(),
+                   collider_build_->error.c_str());
+    }
+  }
+  collider_thread_.join();
+  collider_build_.reset();
+}
+
+void RigStage::waitForCollisionBuild() {
+  const std::shared_ptr<ColliderBuild> build = collider_build_;
+  if (!build) return;
+  std::unique_lock<std::mutex> lock(build->mutex);
+  build->done_cv.wait(lock, [&] { return build->done; });
+}
+
+RigStage::~RigStage() {
+  if (collider_thread_.joinable()) {
+    collider_build_->cancel.store(true);
+    collider_thread_.join();
+  }
 }
 
 RigStage::RigStage(const std::vector<std::string>& channel_names,
@@ -57,6 +138,7 @@ RigStage::RigStage(const std::vector<std::string>& channel_names,
 RigStage::RigStage(const std::vector<std::string>& channel_names,
                    const std::vector<Eigen::Vector3d>& palate_contour_mm, RigParts&& parts)
     : name_(parts.name), rig_(std::move(*parts.rig)) {
+  startColliderBuild(parts);
   for (const std::string& name : rig_.sensorNames()) {
     int channel = -1;
     for (std::size_t c = 0; c < channel_names.size(); ++c)
@@ -101,6 +183,7 @@ protocol::MeshFrame RigStage::evaluate(const std::vector<protocol::CoilPose>& co
     if (--bind_remaining_ == 0) rig_.bind(bind_sum_ / double(bind_count_));
   }
   if (!rig_.isBound() && all) rig_.bind(coils_mm_);
+  installColliderIfBuilt();
   rig_.evaluate(coils_mm_, frame_);
   protocol::MeshFrame m;
   const auto& p = frame_.tongue_pos_mm;

@@ -4,9 +4,17 @@
 // `mesh` stream. The rig keeps the bind pose of its description; capture_bind_pose re-binds it
 // to the mean of the next N frames' coil positions. Processing thread only, except
 // requestBindPose() (any thread).
+//
+// A rig with collision starts without it: the signed distance fields of the palate and jaw
+// meshes are built on a thread of their own (~1 s for the demo meshes; much more for large
+// registered scans or under a sanitizer), so `serve` streams at once, and evaluate() installs
+// the collision pass at the first frame after the build is done. The stage's destructor cancels
+// a build still running and joins it.
 #include <atomic>
+#include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "protocol/messages/frame_messages.hpp"
@@ -26,6 +34,15 @@ class RigStage {
   explicit RigStage(const std::vector<std::string>& channel_names,
                     const std::vector<Eigen::Vector3d>& palate_contour_mm = {},
                     const std::string& rig_file = "demo");
+  ~RigStage();
+  RigStage(const RigStage&) = delete;
+  RigStage& operator=(const RigStage&) = delete;
+
+  // True once the rig's collision pass runs (false while it is built, or when it has none).
+  bool collisionActive() const { return rig_.collider() != nullptr; }
+  // Blocks until a collision build in progress has finished (tests; any thread but the
+  // processing thread's evaluate()). The next evaluate() installs it.
+  void waitForCollisionBuild();
 
   // Poses the rig; returns the mesh frame. Coils without a pose hold their last position.
   protocol::MeshFrame evaluate(const std::vector<protocol::CoilPose>& coils);
@@ -37,7 +54,10 @@ class RigStage {
 
  private:
   struct RigParts;
+  struct ColliderBuild;  // shared with the build thread
   static RigParts loadParts(const std::string& rig_file);
+  void startColliderBuild(RigParts& parts);
+  void installColliderIfBuilt();
   RigStage(const std::vector<std::string>& channel_names, const std::vector<Eigen::Vector3d>& palate_contour_mm,
            RigParts&& parts);
   std::string name_;
@@ -50,6 +70,8 @@ class RigStage {
   std::atomic<int> bind_request_{0};
   int bind_remaining_ = 0, bind_count_ = 0;
   Eigen::Matrix3Xd bind_sum_;
+  std::shared_ptr<ColliderBuild> collider_build_;  // null when none is pending
+  std::thread collider_thread_;
 };
 
 }  // namespace emalive::server

@@ -478,6 +478,56 @@ TEST(TongueCollision, VerticesFarFromTheRigidMeshesAreUnchangedBitForBit) {
   EXPECT_GT(far, before.tongue_pos_mm.cols() / 3);
 }
 
+TEST(TongueCollision, NormalsFollowTheFaceNormalChangeFormula) {
+  // Step 4 evaluates each face of the contact region once; the result must be the documented
+  // formula n' = normalise(n_skin + n̂_after − n̂_before) with n̂ the normalised sum of the
+  // vertex's face cross products, evaluated here per vertex from the skinned and corrected
+  // positions on a contact frame. Vertices with no moved corner on any of their faces keep the
+  // skinned normal bit for bit.
+  Demo& dm = demo();
+  Rig free_rig(dm.a.rig, dm.a.tongue);
+  Rig rig(dm.collisionRig(), dm.a.tongue, dm.a.maxilla, dm.a.mandible);
+  ASSERT_NE(rig.collider(), nullptr);
+  TongueCollider col = *rig.collider();
+  RigFrame f = free_rig.makeFrame();
+  free_rig.evaluate(raised(rig, 8.0), f);
+  Eigen::Matrix3Xf pos = f.tongue_pos_mm, nrm = f.tongue_normals;
+  const CollisionStats s = col.apply(f.T_head_mandible, pos, nrm);
+  ASSERT_GT(s.moved_vertices, 200);
+
+  const Eigen::Matrix3Xi& tri = dm.a.tongue.triangles;
+  const int n = static_cast<int>(pos.cols());
+  std::vector<Vector3f> before(n, Vector3f::Zero()), after(n, Vector3f::Zero());
+  std::vector<char> touched(n, 0);  // a face of the vertex has a moved corner
+  for (int t = 0; t < tri.cols(); ++t) {
+    const Vector3f b = (f.tongue_pos_mm.col(tri(1, t)) - f.tongue_pos_mm.col(tri(0, t)))
+                           .cross(f.tongue_pos_mm.col(tri(2, t)) - f.tongue_pos_mm.col(tri(0, t)));
+    const Vector3f a = (pos.col(tri(1, t)) - pos.col(tri(0, t))).cross(pos.col(tri(2, t)) - pos.col(tri(0, t)));
+    bool moved = false;
+    for (int e = 0; e < 3; ++e) moved = moved || pos.col(tri(e, t)) != f.tongue_pos_mm.col(tri(e, t));
+    for (int e = 0; e < 3; ++e) {
+      before[tri(e, t)] += b;
+      after[tri(e, t)] += a;
+      if (moved) touched[tri(e, t)] = 1;
+    }
+  }
+  int changed = 0, checked = 0;
+  for (int v = 0; v < n; ++v) {
+    if (!touched[v]) {
+      ASSERT_EQ(nrm.col(v), f.tongue_normals.col(v)) << "vertex " << v;
+      continue;
+    }
+    ++checked;
+    const Vector3f ref =
+        (f.tongue_normals.col(v) + after[v].normalized() - before[v].normalized()).normalized();
+    // The collider's "before" is the corrected position minus the displacement: float rounding.
+    EXPECT_LT((nrm.col(v) - ref).norm(), 1e-5f) << "vertex " << v;
+    changed += (nrm.col(v) - f.tongue_normals.col(v)).norm() > 1e-3f;
+  }
+  std::printf("%d normals checked against the formula, %d changed by > 1e-3\n", checked, changed);
+  EXPECT_GT(changed, 100);  // else the frame does not exercise the correction
+}
+
 TEST(TongueCollision, SmoothFalloffKeepsNeighboursTogether) {
   // The correction differs between two neighbours by much less than it moves them: the worst
   // relative displacement of an edge's ends, over the largest displacement of either end, is

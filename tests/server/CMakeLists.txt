@@ -2,6 +2,7 @@
 emalive_add_test(server_messages_test SOURCES messages_test.cpp LIBS emalive_protocol)
 emalive_add_test(server_daemon_config_test SOURCES daemon_config_test.cpp LIBS emalive_daemon)
 emalive_add_test(server_solver_processor_test SOURCES solver_processor_test.cpp LIBS emalive_daemon)
+emalive_add_test(server_rig_stage_test SOURCES rig_stage_test.cpp LIBS emalive_daemon LABELS threaded)
 find_package(websocketpp REQUIRED)
 emalive_add_test(server_hub_test SOURCES hub_test.cpp LIBS emalive_hub websocketpp::websocketpp emalive_asio LABELS threaded)
 

@@ -279,7 +279,12 @@ def main():
         stalls = sum(1 for s, b in zip(arr, arr[1:]) if b - s >= 0.3)
         check(abs(rate - RATE_HZ) < 0.01 * RATE_HZ,
               "monitor rate %.2f frames per device second (device %g Hz)" % (rate, RATE_HZ))
-        check(stalls >= int(a.seconds / STALL_EVERY_S) - 2, "the device stalled and came back (%d stalls seen by the monitor)" % stalls)
+        # Under a sanitizer (EMALIVE_UNDER_SANITIZER, set by scripts/test.sh) the server runs 3-10x
+        # slower and stays behind the device, so the stalls leave no gap in arrival times; the
+        # device's own stall count is checked instead (after it exits, below).
+        if not os.environ.get("EMALIVE_UNDER_SANITIZER"):
+            check(stalls >= int(a.seconds / STALL_EVERY_S) - 2,
+                  "the device stalled and came back (%d stalls seen by the monitor)" % stalls)
         palates = mon.get("palates", [])
         check("palate" in mon["hello"]["streams"] and len(palates) >= 2 and len(palates[-1]["points_mm"]) >= 10
               and palates[-1]["samples"] > palates[0]["samples"],
@@ -306,7 +311,11 @@ def main():
         srv = None
         check(rc == 0, "serve exit code %d after SIGTERM" % rc)
         dev.wait(10)
-        sent = int(re.search(r"sent (\d+) frames", open(os.path.join(work, "dev.err")).read()).group(1))
+        dev_err = open(os.path.join(work, "dev.err")).read()
+        sent = int(re.search(r"sent (\d+) frames", dev_err).group(1))
+        dev_stalls = int(re.search(r"stalls (\d+)", dev_err).group(1))
+        check(dev_stalls >= int(a.seconds / STALL_EVERY_S) - 1,
+              "the device stalled %d times (every %g s)" % (dev_stalls, STALL_EVERY_S))
         side_path = sorted(glob.glob(os.path.join(work, "rec", "*.json")))[0]
         side = json.load(open(side_path))
         frames = os.path.getsize(side_path[:-5] + ".amp") // (12 * 6 * 4)

@@ -75,7 +75,7 @@ Rig::Rig(RigDescription description, TriMesh tongue, const TriMesh& maxilla,
   for (std::size_t h = 0; h < description_.hooks.size(); ++h)
     hook_factor_[h].assign(description_.hooks[h].points.size(), 0.0);
 
-  if (description_.collision.enabled) buildCollider(maxilla, mandible);
+  if (description_.collision.enabled) setCollider(makeCollider(description_, tongue_, maxilla, mandible));
 
   if (!description_.bind_pose_mm.empty()) {
     std::map<std::string, Eigen::Vector3d> pose(description_.bind_pose_mm.begin(),
@@ -130,14 +130,17 @@ void Rig::bind(const std::map<std::string, Eigen::Vector3d>& coils_mm) {
   bind(m);
 }
 
-void Rig::buildCollider(const TriMesh& maxilla, const TriMesh& mandible) {
-  const CollisionDescription& c = description_.collision;
+TongueCollider Rig::makeCollider(const RigDescription& description, const TriMesh& tongue,
+                                 const TriMesh& maxilla, const TriMesh& mandible,
+                                 const std::atomic<bool>* cancel) {
+  const CollisionDescription& c = description.collision;
   // The fields cover the meshes only where the tongue can get: its rest box grown by reach_mm.
   SdfOptions o;
   o.voxel_mm = c.voxel_mm;
   o.padding_mm = c.margin_mm + c.falloff_mm + 2.0 * c.voxel_mm;
-  o.clip_min_mm = tongue_.positions_mm.rowwise().minCoeff().cast<double>().array() - c.reach_mm;
-  o.clip_max_mm = tongue_.positions_mm.rowwise().maxCoeff().cast<double>().array() + c.reach_mm;
+  o.clip_min_mm = tongue.positions_mm.rowwise().minCoeff().cast<double>().array() - c.reach_mm;
+  o.clip_max_mm = tongue.positions_mm.rowwise().maxCoeff().cast<double>().array() + c.reach_mm;
+  o.cancel = cancel;
   auto field = [&](bool wanted, const TriMesh& mesh, const char* name) {
     if (!wanted) return SignedDistanceField();
     if (mesh.triangleCount() == 0)
@@ -156,8 +159,11 @@ void Rig::buildCollider(const TriMesh& maxilla, const TriMesh& mandible) {
   s.rings = c.rings;
   s.ring_decay = c.ring_decay;
   s.keep_rest_contact = c.keep_rest_contact;
-  collider_ = TongueCollider(tongue_, field(c.maxilla, maxilla, "maxilla"),
-                             field(c.mandible, mandible, "mandible"), s);
+  return TongueCollider(tongue, field(c.maxilla, maxilla, "maxilla"), field(c.mandible, mandible, "mandible"), s);
+}
+
+void Rig::setCollider(TongueCollider collider) {
+  collider_ = std::move(collider);
   collide_ = true;
 }
 

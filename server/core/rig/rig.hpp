@@ -21,6 +21,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <atomic>
 #include <map>
 #include <string>
 #include <string_view>
@@ -52,7 +53,8 @@ class Rig {
   Rig(RigDescription description, TriMesh tongue);
   // With the rigid meshes (either may be empty), needed when description.collision.enabled:
   // their signed distance fields are built here (RigError when a mesh collision asks for is
-  // missing or its field cannot be built).
+  // missing or its field cannot be built). To build them elsewhere, construct without collision
+  // and use makeCollider / setCollider.
   Rig(RigDescription description, TriMesh tongue, const TriMesh& maxilla, const TriMesh& mandible);
 
   const RigDescription& description() const { return description_; }
@@ -64,8 +66,20 @@ class Rig {
   const SkinWeights& weights() const { return weights_; }
   const SplineIkChain& chain() const { return chain_; }
   const ArcLengthPolyline& restCurve() const { return rest_polyline_; }
-  // The collision pass, or nullptr when description().collision is disabled.
+  // The collision pass, or nullptr when there is none (description().collision disabled, or a
+  // collider not yet installed by setCollider).
   const TongueCollider* collider() const { return collide_ ? &collider_ : nullptr; }
+  // Builds the collision pass that description.collision asks for, against these rigid meshes,
+  // for this rest tongue (pass the rig's tongueRest()): the signed distance fields, set-up work
+  // of ~1 s for the demo meshes. A pure function of its inputs, so a caller may run it on another
+  // thread while the rig runs without collision, then install the result with setCollider.
+  // `cancel` (may be null), once true, makes it throw RigError soon. Throws RigError as the
+  // constructor does for a missing or broken mesh.
+  static TongueCollider makeCollider(const RigDescription& description, const TriMesh& tongue,
+                                     const TriMesh& maxilla, const TriMesh& mandible,
+                                     const std::atomic<bool>* cancel = nullptr);
+  // Installs a collider (from makeCollider with this rig's tongue): collider() is non-null after.
+  void setCollider(TongueCollider collider);
   // The coil pins of the current bind, or nullptr when description().pins is disabled or the
   // rig is not bound.
   const CoilPins* pins() const { return pins_.empty() ? nullptr : &pins_; }
@@ -91,8 +105,6 @@ class Rig {
   void evaluate(const std::map<std::string, Eigen::Vector3d>& coils_mm, RigFrame& out);
 
  private:
-  void buildCollider(const TriMesh& maxilla, const TriMesh& mandible);
-
   RigDescription description_;
   TriMesh tongue_;
   std::vector<std::string> sensors_;

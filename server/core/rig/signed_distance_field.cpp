@@ -215,10 +215,17 @@ SignedDistanceField::SignedDistanceField(const TriMesh& mesh, const SdfOptions& 
   // triangle that near) and is skipped.
   std::vector<double> dist(nodes);
   std::vector<int> closest(nodes);
+  // Cancellation (SdfOptions::cancel) is polled between batches of work of ~a millisecond.
+  auto stopIfCancelled = [&] {
+    if (o.cancel && o.cancel->load(std::memory_order_relaxed))
+      throw RigError("signed distance field: build cancelled");
+  };
   auto closestField = [&](const std::vector<int>& tris, auto&& distanceTo) {
     std::fill(dist.begin(), dist.end(), std::numeric_limits<double>::infinity());
     std::fill(closest.begin(), closest.end(), -1);
-    for (int t : tris) {
+    for (std::size_t done = 0; done < tris.size(); ++done) {
+      if (done % 256 == 0) stopIfCancelled();
+      const int t = tris[done];
       Eigen::AlignedBox3d tb;
       for (int e = 0; e < 3; ++e) tb.extend(s.p[s.tri[t][e]]);
       int lo[3], hi[3];
@@ -237,7 +244,7 @@ SignedDistanceField::SignedDistanceField(const TriMesh& mesh, const SdfOptions& 
     for (int pass = 0; pass < 2; ++pass)
       for (int dirs = 0; dirs < 8; ++dirs) {
         const int di = dirs & 1 ? -1 : 1, dj = dirs & 2 ? -1 : 1, dk = dirs & 4 ? -1 : 1;
-        for (int k = dk > 0 ? 0 : nz_ - 1; k >= 0 && k < nz_; k += dk)
+        for (int k = dk > 0 ? 0 : nz_ - 1; k >= 0 && k < nz_; k += dk, stopIfCancelled())
           for (int j = dj > 0 ? 0 : ny_ - 1; j >= 0 && j < ny_; j += dj)
             for (int i = di > 0 ? 0 : nx_ - 1; i >= 0 && i < nx_; i += di) {
               const long n = index(i, j, k);
@@ -262,6 +269,7 @@ SignedDistanceField::SignedDistanceField(const TriMesh& mesh, const SdfOptions& 
   std::vector<std::pair<long, double>> hits;  // (line k·ny + j, crossing x)
   for (int c = 0; c < comps; ++c) {
     if (!s.comp_closed[c]) continue;
+    stopIfCancelled();
     hits.clear();
     for (int t : s.comp_tris[c]) {
       const V3 &a = s.p[s.tri[t].x()], &b = s.p[s.tri[t].y()], &e = s.p[s.tri[t].z()];

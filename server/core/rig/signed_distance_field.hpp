@@ -29,6 +29,7 @@
 
 #include <Eigen/Core>
 
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,8 @@ struct SdfOptions {
   Eigen::Vector3d clip_min_mm = Eigen::Vector3d::Constant(1.0);
   Eigen::Vector3d clip_max_mm = Eigen::Vector3d::Constant(-1.0);
   long max_nodes = 8L << 20;  // a larger grid is a set-up error (voxel too fine)
+  // When non-null and set (by another thread), the build stops soon with RigError("... cancelled").
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 class SignedDistanceField {

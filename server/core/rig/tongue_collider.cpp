@@ -48,7 +48,6 @@ TongueCollider::TongueCollider(const TriMesh& tongue, SignedDistanceField head_f
   disp_.assign(n, Eigen::Vector3f::Zero());
   own_.assign(n, 0);
   mark_.assign(n, 0);
-  new_normal_.assign(n, Eigen::Vector3f::Zero());
   margin_.assign(n, static_cast<float>(settings_.margin_mm));
   falloff_.assign(n, static_cast<float>(settings_.falloff_mm));
   if (settings_.keep_rest_contact) {
@@ -76,6 +75,10 @@ TongueCollider::TongueCollider(const TriMesh& tongue, SignedDistanceField head_f
   frontier_.reserve(n);
   next_.reserve(n);
   normal_set_.reserve(n);
+  face_set_.reserve(triangles_.cols());
+  face_mark_.assign(triangles_.cols(), 0);
+  face_before_.assign(triangles_.cols(), Eigen::Vector3f::Zero());
+  face_after_.assign(triangles_.cols(), Eigen::Vector3f::Zero());
 }
 
 float TongueCollider::clampedPush(float d, float m, float w) const {
@@ -107,19 +110,14 @@ bool TongueCollider::lookup(const Eigen::Vector3f& p, const Eigen::Matrix3f& R_m
   return true;
 }
 
-Eigen::Vector3f TongueCollider::faceNormalSum(int v, const Eigen::Matrix3Xf& pos, bool before) const {
+Eigen::Vector3f TongueCollider::faceNormal(int t, const Eigen::Matrix3Xf& pos, bool before) const {
   auto at = [&](int u) -> Eigen::Vector3f {
     Eigen::Vector3f p = pos.col(u);
     if (before && (mark_[u] & 1)) p -= disp_[u];
     return p;
   };
-  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
-  for (int f = face_start_[v]; f < face_start_[v + 1]; ++f) {
-    const int t = face_[f];
-    const Eigen::Vector3f a = at(triangles_(0, t));
-    sum += (at(triangles_(1, t)) - a).cross(at(triangles_(2, t)) - a);
-  }
-  return sum;
+  const Eigen::Vector3f a = at(triangles_(0, t));
+  return (at(triangles_(1, t)) - a).cross(at(triangles_(2, t)) - a);
 }
 
 CollisionStats TongueCollider::apply(const Eigen::Isometry3d& T_head_mandible,
@@ -192,18 +190,37 @@ CollisionStats TongueCollider::apply(const Eigen::Isometry3d& T_head_mandible,
       mark_[u] |= 2;
       normal_set_.push_back(u);
     }
+  // Each face of that set is evaluated once (before and after the move: the same product when
+  // none of its corners moved), then summed per vertex in incidence order.
+  face_set_.clear();
+  for (int v : normal_set_)
+    for (int f = face_start_[v]; f < face_start_[v + 1]; ++f) {
+      const int t = face_[f];
+      if (face_mark_[t]) continue;
+      face_mark_[t] = 1;
+      face_set_.push_back(t);
+    }
+  for (int t : face_set_) {
+    face_after_[t] = faceNormal(t, pos, false);
+    const bool moved = (mark_[triangles_(0, t)] | mark_[triangles_(1, t)] | mark_[triangles_(2, t)]) & 1;
+    face_before_[t] = moved ? faceNormal(t, pos, true) : face_after_[t];
+  }
   for (int v : normal_set_) {
-    const Eigen::Vector3f before = faceNormalSum(v, pos, true), after = faceNormalSum(v, pos, false);
+    Eigen::Vector3f before = Eigen::Vector3f::Zero(), after = Eigen::Vector3f::Zero();
+    for (int f = face_start_[v]; f < face_start_[v + 1]; ++f) {
+      before += face_before_[face_[f]];
+      after += face_after_[face_[f]];
+    }
     const float lb = before.norm(), la = after.norm();
     Eigen::Vector3f n = normals.col(v);
     if (lb > 0.0f && la > 0.0f) n += after / la - before / lb;
     const float len = n.norm();
-    new_normal_[v] = len > 1e-12f ? Eigen::Vector3f(n / len) : Eigen::Vector3f(normals.col(v));
+    if (len > 1e-12f) normals.col(v) = n / len;
   }
-  for (int v : normal_set_) normals.col(v) = new_normal_[v];
 
   // Reset the scratch over what was touched.
   for (int v : normal_set_) mark_[v] = 0;
+  for (int t : face_set_) face_mark_[t] = 0;
   for (int v : moved_) push_[v] = 0.0f, disp_[v].setZero(), own_[v] = 0, mark_[v] = 0;
   return stats;
 }

@@ -84,7 +84,9 @@ class TongueCollider {
   bool lookup(const Eigen::Vector3f& p, const Eigen::Matrix3f& R_mh, const Eigen::Vector3f& t_mh,
               const Eigen::Matrix3f& R_hm, float& d, Eigen::Vector3f& dir) const;
   float clampedPush(float d, float margin, float falloff) const;
-  Eigen::Vector3f faceNormalSum(int v, const Eigen::Matrix3Xf& pos, bool before) const;
+  // Area-weighted normal (edge cross product) of triangle t at the corrected positions, or
+  // before the correction (moved corners minus their displacement).
+  Eigen::Vector3f faceNormal(int t, const Eigen::Matrix3Xf& pos, bool before) const;
 
   SignedDistanceField head_, mandible_;
   CollisionSettings settings_;
@@ -99,7 +101,10 @@ class TongueCollider {
   std::vector<char> own_;                 // vertex has its own contact (step 2)
   std::vector<char> mark_;                // 1 moved, 2 in the normal-update set
   std::vector<int> moved_, frontier_, next_, normal_set_;
-  std::vector<Eigen::Vector3f> new_normal_;
+  // Step-4 scratch per triangle: the faces of the normal-update set, each evaluated once.
+  std::vector<char> face_mark_;
+  std::vector<int> face_set_;
+  std::vector<Eigen::Vector3f> face_before_, face_after_;
 };
 
 }  // namespace emalive::core::rig
