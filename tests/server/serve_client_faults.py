@@ -267,22 +267,35 @@ def main():
         seqs = mon.get("seqs", [])
         missing = [(s, b) for s, b in zip(seqs, seqs[1:]) if b != s + 1]
         drops = metric(port, "emalive_queue_drops_total")
-        check(len(seqs) > 0 and not missing,
-              "monitor got %d frames, every sequence number in order (%s..%s; breaks %s; queue drops %d)"
-              % (len(seqs), seqs[:1], seqs[-1:], missing[:5], drops))
-        check(max(mon.get("skipped", [0]) or [0]) == 0, "monitor: server reports 0 frames skipped for it")
-        # Its rate: frames received per second of device time (200 Hz when nothing is lost; the
-        # device's stalls delay frames, they do not remove them).
         span_s = (mon["t_last"] - mon["t_first"]) if len(seqs) > 1 else 0
-        rate = (len(seqs) - 1) / span_s if span_s > 0 else 0
+        # Under a sanitizer (EMALIVE_UNDER_SANITIZER, set by scripts/test.sh) the server runs 3-10x
+        # slower and may fall behind a 200 Hz device on 2 shared cores: the processing queue then
+        # drops frames by policy, counted. There the monitor must still get every frame in order
+        # except counted drops, at the device's rate of sequence numbers; the recording (checked
+        # below) must still hold every frame.
+        sanitizer = bool(os.environ.get("EMALIVE_UNDER_SANITIZER"))
+        if sanitizer:
+            lost = sum(b - s - 1 for s, b in missing)
+            check(len(seqs) > 0 and all(b > s for s, b in zip(seqs, seqs[1:])) and lost <= drops,
+                  "monitor got %d frames in order; the %d it missed are counted queue drops (%d; under a sanitizer)"
+                  % (len(seqs), lost, drops))
+            rate = (seqs[-1] - seqs[0]) / span_s if span_s > 0 else 0
+        else:
+            check(len(seqs) > 0 and not missing,
+                  "monitor got %d frames, every sequence number in order (%s..%s; breaks %s; queue drops %d)"
+                  % (len(seqs), seqs[:1], seqs[-1:], missing[:5], drops))
+            # Its rate: frames received per second of device time (200 Hz when nothing is lost; the
+            # device's stalls delay frames, they do not remove them).
+            rate = (len(seqs) - 1) / span_s if span_s > 0 else 0
+        check(max(mon.get("skipped", [0]) or [0]) == 0, "monitor: server reports 0 frames skipped for it")
+        check(abs(rate - RATE_HZ) < 0.01 * RATE_HZ,
+              "monitor rate %.2f %s per device second (device %g Hz)"
+              % (rate, "sequence numbers" if sanitizer else "frames", RATE_HZ))
         arr = mon.get("arrivals", [])
         stalls = sum(1 for s, b in zip(arr, arr[1:]) if b - s >= 0.3)
-        check(abs(rate - RATE_HZ) < 0.01 * RATE_HZ,
-              "monitor rate %.2f frames per device second (device %g Hz)" % (rate, RATE_HZ))
-        # Under a sanitizer (EMALIVE_UNDER_SANITIZER, set by scripts/test.sh) the server runs 3-10x
-        # slower and stays behind the device, so the stalls leave no gap in arrival times; the
+        # A server behind the device (sanitizer) shows the stalls as no gap in arrival times: the
         # device's own stall count is checked instead (after it exits, below).
-        if not os.environ.get("EMALIVE_UNDER_SANITIZER"):
+        if not sanitizer:
             check(stalls >= int(a.seconds / STALL_EVERY_S) - 2,
                   "the device stalled and came back (%d stalls seen by the monitor)" % stalls)
         palates = mon.get("palates", [])
