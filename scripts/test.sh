@@ -6,8 +6,8 @@
 #      with --soak, else a 20 s smoke run);
 #   2. ASan + UBSan (clang, build/asan, with libFuzzer coverage): the WHOLE ctest suite, in which
 #      each fuzz target runs for EMALIVE_FUZZ_SECONDS (default 10 s) from its seed corpus;
-#   3. TSan (clang, build/tsan): the threaded tests only (ctest -L threaded: frame queue,
-#      recorder, the drivers, the hub, record/fake-device and the `serve` scripts).
+#   3. TSan (clang, build/tsan): the threaded tests (ctest -L threaded: frame queue, recorder,
+#      the drivers, the hub, the rig stage, record/fake-device) and the `serve` scripts.
 # Every sanitizer report fails its test (halt_on_error/abort_on_error) and is also written to
 #   build/<asan|tsan>/sanitizer-reports/, which must stay empty: a report from a child process
 #   whose exit status a test ignores still counts. Suppressions (third-party code only, each with
@@ -82,7 +82,7 @@ if [ $release = 1 ]; then
   # The fault-injection and security tests append their rows to $EMALIVE_RELIABILITY_DIR/*.tsv:
   # start from empty files (the rows of the other scripts are kept).
   for f in build/reliability/*.tsv; do
-    case "$(basename "$f")" in asan.tsv|asan-serve.tsv|tsan.tsv|soak.tsv|fuzz.tsv) ;; *) rm -f "$f" ;; esac
+    case "$(basename "$f")" in asan.tsv|asan-serve.tsv|tsan.tsv|tsan-serve.tsv|soak.tsv|fuzz.tsv) ;; *) rm -f "$f" ;; esac
   done
   EMALIVE_RELIABILITY_DIR="$PWD/build/reliability" \
     ctest --test-dir build/release --output-on-failure -j "$jobs" || failed+=(release-ctest)
@@ -138,19 +138,24 @@ if [ $asan = 1 ]; then
 fi
 
 if [ $tsan = 1 ]; then
+  serve_scripts='^(server|faults|security)\.'
   sanitizer_env=(
+    "EMALIVE_UNDER_SANITIZER=thread"
     "TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:log_path=$PWD/build/tsan/sanitizer-reports/tsan:suppressions=$PWD/tests/sanitizers/tsan.supp")
   CC=clang CXX=clang++ cmake -S . -B build/tsan -G Ninja "${san_flags[@]}" -DEMALIVE_SANITIZE=thread >/dev/null
   t=$SECONDS
   cmake --build build/tsan -j "$jobs" --target threaded_tests
   build_min=$(minutes $((SECONDS - t)))
   lap "tsan build"
-  # The serve scripts (server.*) are left out: they check real-time delivery at 200 Hz, which
-  # TSan's 5-15x slowdown breaks (frames queue and drop by policy). The daemon's threads are
-  # covered in-process by faults_usb_replug_test and the hub's by server_hub_test.
-  # The umockdev tests run next without log_path (see the ASan part above).
-  sanitizerPart tsan build/tsan "clang TSan: the threaded tests (ctest -L threaded, without the serve scripts)" \
-    "$build_min" -L threaded -E '^server\.|^(UsbSourceTest|UsbReplug)\.'
+  # As under ASan: the threaded tests in parallel, then the serve scripts one at a time (with
+  # EMALIVE_UNDER_SANITIZER: under TSan's 5-15x slowdown the server may fall behind the 200 Hz
+  # device and drop frames by policy; the scripts then check that every missed frame is a
+  # counted drop, and that the recording still holds every frame), then the umockdev tests
+  # without log_path (see the ASan part above).
+  sanitizerPart tsan build/tsan "clang TSan: the threaded tests (ctest -L threaded)" \
+    "$build_min" -L threaded -E "$serve_scripts|^(UsbSourceTest|UsbReplug)\\."
+  jobs=1 sanitizerPart tsan-serve build/tsan "clang TSan: the serve scripts, one at a time" "$build_min" \
+    -R "$serve_scripts"
   if ! env "TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/sanitizers/tsan.supp" \
       ctest --test-dir build/tsan --output-on-failure -R '^(UsbSourceTest|UsbReplug)\.'; then
     failed+=("tsan (umockdev tests)")

@@ -270,15 +270,18 @@ def main():
         span_s = (mon["t_last"] - mon["t_first"]) if len(seqs) > 1 else 0
         # Under a sanitizer (EMALIVE_UNDER_SANITIZER, set by scripts/test.sh) the server runs 3-10x
         # slower and may fall behind a 200 Hz device on 2 shared cores: the processing queue then
-        # drops frames by policy, counted. There the monitor must still get every frame in order
-        # except counted drops, at the device's rate of sequence numbers; the recording (checked
+        # (or the hub) drops frames by policy, counted. There the monitor must still get every frame
+        # in order except counted drops, at the device's rate of sequence numbers; the recording (checked
         # below) must still hold every frame.
         sanitizer = bool(os.environ.get("EMALIVE_UNDER_SANITIZER"))
         if sanitizer:
+            # Both places that drop by policy: the processing queue, and the hub's latest-frame
+            # hand-over when its I/O thread falls behind.
+            hub_drops = metric(port, "emalive_hub_drops_total")
             lost = sum(b - s - 1 for s, b in missing)
-            check(len(seqs) > 0 and all(b > s for s, b in zip(seqs, seqs[1:])) and lost <= drops,
-                  "monitor got %d frames in order; the %d it missed are counted queue drops (%d; under a sanitizer)"
-                  % (len(seqs), lost, drops))
+            check(len(seqs) > 0 and all(b > s for s, b in zip(seqs, seqs[1:])) and lost <= drops + hub_drops,
+                  "monitor got %d frames in order; the %d it missed are counted drops (queue %d, hub %d; under a sanitizer)"
+                  % (len(seqs), lost, drops, hub_drops))
             rate = (seqs[-1] - seqs[0]) / span_s if span_s > 0 else 0
         else:
             check(len(seqs) > 0 and not missing,
