@@ -42,10 +42,10 @@ struct RigStage::ColliderBuild {
   std::atomic<bool> cancel{false};
   std::mutex mutex;
   std::condition_variable done_cv;
-  bool done = false;                                 // guarded by mutex
-  std::optional<core::rig::TongueCollider> result;   // guarded by mutex
-  std::string error;                                 // guarded by mutex
-  std::atomic<bool> done_flag{false};                // lock-free check for evaluate()
+  // Guarded by mutex:
+  bool done = false;
+  std::optional<core::rig::TongueCollider> result;
+  std::string error;
   double seconds = 0;
 };
 
@@ -95,15 +95,16 @@ void RigStage::startColliderBuild(RigParts& parts) {
     build->result = std::move(result);
     build->error = std::move(error);
     build->done = true;
-    build->done_flag.store(true, std::memory_order_release);
     build->done_cv.notify_all();
   });
 }
 
 void RigStage::installColliderIfBuilt() {
-  if (!collider_build_ || !collider_build_->done_flag.load(std::memory_order_acquire)) return;
+  if (!collider_build_) return;
   {
-    std::lock_guard<std::mutex> lock(collider_build_->mutex);
+    // Never waits in the processing thread: a lock the build thread holds means not done yet.
+    std::unique_lock<std::mutex> lock(collider_build_->mutex, std::try_to_lock);
+    if (!lock.owns_lock() || !collider_build_->done) return;
     if (collider_build_->result) {
       rig_.setCollider(std::move(*collider_build_->result));
       std::fprintf(stderr, "emalive serve: rig %s: collision with palate and teeth on (fields built in %.1f s)\n",
@@ -138,7 +139,6 @@ RigStage::RigStage(const std::vector<std::string>& channel_names,
 RigStage::RigStage(const std::vector<std::string>& channel_names,
                    const std::vector<Eigen::Vector3d>& palate_contour_mm, RigParts&& parts)
     : name_(parts.name), rig_(std::move(*parts.rig)) {
-  startColliderBuild(parts);
   for (const std::string& name : rig_.sensorNames()) {
     int channel = -1;
     for (std::size_t c = 0; c < channel_names.size(); ++c)
@@ -157,6 +157,9 @@ RigStage::RigStage(const std::vector<std::string>& channel_names,
                              {"palate", meshJson(parts.maxilla)},
                              {"palate_contour", contour}}
                   .dump();
+  // Last: once the thread runs nothing may throw here (a joinable std::thread member destroyed
+  // by a throwing constructor would terminate the process).
+  startColliderBuild(parts);
 }
 
 protocol::RigInfo RigStage::info() const {

@@ -55,6 +55,18 @@ TEST(RigStage, DestroyingTheStageCancelsARunningBuild) {
   }
 }
 
+TEST(RigStage, ALayoutWithoutTheRigsCoilsIsAClearError) {
+  std::vector<std::string> names = mngu0Names();
+  for (std::string& n : names)
+    if (n == "T2") n = "tongue_2";
+  try {
+    RigStage stage(names);
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("'T2'"), std::string::npos) << e.what();
+  }
+}
+
 TEST(RigStage, RigFileWithoutCollisionHasNoBuild) {
   // config/rigs/mngu0.json with collision turned off and its meshes by absolute path.
   std::ifstream in(test::sourceDir() / "config/rigs/mngu0.json");
