@@ -76,13 +76,15 @@ CoilPins::CoilPins(const TriMesh& rest, const std::vector<int>& slots, const Eig
   // blend of its triangle's vertex corrections, so K(a, b) = Σ_i w_ai φ_b(x_i) (not φ_b at the
   // anchor itself), which makes every anchor land on its target exactly. Coinciding anchors make
   // it singular: the pseudo-inverse then spreads the mean of their residuals.
+  std::vector<Eigen::Vector3d> anchor_rest(count);
+  for (int j = 0; j < count; ++j) anchor_rest[j] = pins_[j].anchor.on(rest.positions_mm);
   Eigen::MatrixXd k(count, count);
   for (int a = 0; a < count; ++a)
     for (int b = 0; b < count; ++b) {
       k(a, b) = 0.0;
       for (int i = 0; i < 3; ++i) {
         const Eigen::Vector3d x = rest.positions_mm.col(pins_[a].anchor.vertex[i]).cast<double>();
-        k(a, b) += pins_[a].anchor.weight[i] * wendland((x - pins_[b].anchor.on(rest.positions_mm)).norm(), radius);
+        k(a, b) += pins_[a].anchor.weight[i] * wendland((x - anchor_rest[b]).norm(), radius);
       }
     }
   kernel_inverse_ = k.completeOrthogonalDecomposition().pseudoInverse();
@@ -92,7 +94,7 @@ CoilPins::CoilPins(const TriMesh& rest, const std::vector<int>& slots, const Eig
     const Eigen::Vector3d x = rest.positions_mm.col(v).cast<double>();
     bool touched = false;
     for (int j = 0; j < count; ++j) {
-      const Eigen::Vector3d d = x - pins_[j].anchor.on(rest.positions_mm);
+      const Eigen::Vector3d d = x - anchor_rest[j];
       const double phi = wendland(d.norm(), radius);
       if (phi <= 0.0) continue;
       influences_.push_back({j, static_cast<float>(phi), wendlandGradient(d, radius).cast<float>()});
