@@ -15,9 +15,16 @@ endif()
 set(EMALIVE_SANITIZE OFF CACHE STRING "OFF, ON/address (ASan + UBSan) or thread (TSan)")
 set_property(CACHE EMALIVE_SANITIZE PROPERTY STRINGS OFF ON address thread)
 option(EMALIVE_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
-option(EMALIVE_BENCH "Build the benchmarks" ON)
+option(EMALIVE_TESTS "Build the tests (needs GoogleTest: scripts/setup.sh --test)" ON)
+option(EMALIVE_BENCH "Build the benchmarks (needs Google Benchmark: scripts/setup.sh --test)" ON)
 
 add_compile_options(-Wall -Wextra)
+# Release at -O2, not CMake's -O3: -O3 about doubles the compile time of our Eigen- and
+# template-heavy files. The numerical core (server/core) keeps -O3, set on its targets: its
+# vectorised grid search and LM run twice as fast (bench_solver: cold start 92 vs 178 us, a
+# warm 12-sensor frame 11 vs 19 us).
+string(REPLACE "-O3" "-O2" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
+string(REPLACE "-O3" "-O2" CMAKE_C_FLAGS_RELEASE "${CMAKE_C_FLAGS_RELEASE}")
 if(EMALIVE_SANITIZE STREQUAL "thread")
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)
@@ -25,12 +32,8 @@ elseif(EMALIVE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
-if(EMALIVE_FUZZ)
-  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-    message(FATAL_ERROR "EMALIVE_FUZZ needs clang (CC=clang CXX=clang++)")
-  endif()
-  # Coverage instrumentation for all code, so libFuzzer sees inside the libraries it drives.
-  add_compile_options(-fsanitize=fuzzer-no-link)
+if(EMALIVE_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "EMALIVE_FUZZ needs clang (CC=clang CXX=clang++)")
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -55,8 +58,19 @@ add_subdirectory(server/core)
 add_subdirectory(drivers)
 add_subdirectory(server)
 
-enable_testing()
-add_subdirectory(tests)
+if(EMALIVE_FUZZ)
+  # Coverage instrumentation for the libraries the fuzz targets drive (tests/fuzz), so libFuzzer
+  # sees inside them; not for the tests and the command line, which no fuzzer reaches (a good
+  # part of the ASan build's compile time saved).
+  foreach(lib emalive_protocol emalive_drivers emalive_hub emalive_core emalive_rig_io emalive_daemon)
+    target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link)
+  endforeach()
+endif()
+
+if(EMALIVE_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
 if(EMALIVE_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)

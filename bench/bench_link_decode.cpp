@@ -21,8 +21,8 @@ namespace {
 
 using namespace emalive;
 
-protocol::AmpFrame frameFor(std::uint64_t seq) {
-  protocol::AmpFrame f;
+protocol::Frame frameFor(std::uint64_t seq) {
+  protocol::Frame f;
   f.seq = seq;
   f.t_device_s = static_cast<double>(seq) / 200.0;
   for (int i = 0; i < 72; ++i) f.amp[i] = static_cast<float>(seq) * 0.001f + static_cast<float>(i);
@@ -49,7 +49,7 @@ void BM_DecodeStream(benchmark::State& state, double corrupt_rate) {
     protocol::link::LinkDecoder d;
     for (std::size_t at = 0; at < bytes.size(); at += chunk)
       d.feed(bytes.data() + at, std::min(chunk, bytes.size() - at), 0,
-             [&](const protocol::AmpFrame& f) { benchmark::DoNotOptimize(f.amp[0]); ++frames; });
+             [&](const protocol::Frame& f) { benchmark::DoNotOptimize(f.amp[0]); ++frames; });
   }
   state.counters["frames/s"] = benchmark::Counter(static_cast<double>(frames), benchmark::Counter::kIsRate);
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * bytes.size()));
@@ -65,14 +65,14 @@ void BM_DecodeOneFrameLatency(benchmark::State& state) {
   std::size_t k = 0;
   for (auto _ : state) {
     const protocol::link::EncodedFrame& b = frames[k++ % frames.size()];
-    d.feed(b.data(), b.size(), 0, [&](const protocol::AmpFrame& f) { benchmark::DoNotOptimize(f.seq); });
+    d.feed(b.data(), b.size(), 0, [&](const protocol::Frame& f) { benchmark::DoNotOptimize(f.seq); });
   }
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_DecodeOneFrameLatency);
 
 void BM_EncodeFrame(benchmark::State& state) {
-  protocol::AmpFrame f = frameFor(1);
+  protocol::Frame f = frameFor(1);
   for (auto _ : state) {
     protocol::link::EncodedFrame b = protocol::link::encodeFrame(f);
     benchmark::DoNotOptimize(b[315]);
@@ -86,7 +86,7 @@ BENCHMARK(BM_EncodeFrame);
 // read, decode, sink). Reports the mean and the worst of write -> onFrame, in microseconds.
 struct LatencySink : drivers::FrameSink {
   std::atomic<std::int64_t> received_ns{0};
-  void onFrame(const protocol::AmpFrame&) override { received_ns.store(drivers::steadyNowNs()); }
+  void onFrame(const protocol::Frame&) override { received_ns.store(drivers::steadyNowNs()); }
   void onStatus(const drivers::SourceStatus&) override {}
 };
 

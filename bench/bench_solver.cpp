@@ -226,6 +226,34 @@ void BM_Frame12Sensors(benchmark::State& state) {
 }
 BENCHMARK(BM_Frame12Sensors);
 
+// 20 s of garbage (uniform random amplitudes in +-3, all 12 channels, 4000 frames): what an
+// unplugged or noisy channel costs. Arg 1: the default search backoff; 0: backoff off (every
+// sample searches, as before issue 14). cpu_s_per_20s is the figure the issue asks for (< 2 s).
+void BM_GarbageAmplitudes(benchmark::State& state) {
+  SolverOptions options;
+  if (state.range(0) == 0) options.search_backoff_after = 0;
+  const int n = 4000;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<float> u(-3.0f, 3.0f);
+  std::vector<float> frames(static_cast<std::size_t>(n) * 72);
+  for (float& v : frames) v = u(rng);
+  std::vector<SolveSummary> out(kAg500Channels);
+  long searches = 0;
+  for (auto _ : state) {
+    FrameSolver solver(options, T6Polarity::New, kAg500Channels);
+    searches = 0;
+    for (int f = 0; f < n; ++f) {
+      solver.solveFrame(&frames[static_cast<std::size_t>(f) * 72], out.data());
+      for (const SolveSummary& r : out) searches += r.global_search ? 1 : 0;
+    }
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["cpu_s_per_20s"] = benchmark::Counter(static_cast<double>(state.iterations()),
+                                                       benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["searches_per_20s"] = static_cast<double>(searches);
+}
+BENCHMARK(BM_GarbageAmplitudes)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->Iterations(1);
+
 // Cold start (global search + refinement) on random poses over the 150 mm ball, 1 digit noise.
 void BM_ColdStart(benchmark::State& state) {
   const SolverOptions options;

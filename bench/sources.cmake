@@ -12,3 +12,5 @@ emalive_add_bench(bench_collision SOURCES bench_collision.cpp LIBS emalive_core)
 # emalive register: decimation of big scans and the palate fit (docs/register.md).
 emalive_add_bench(bench_register SOURCES bench_register.cpp ${PROJECT_SOURCE_DIR}/tests/register/register_test_support.cpp
   LIBS emalive_decimate)
+# A cheap WebSocket load client for bench_devices.py (raw sockets and epoll: no library).
+add_executable(ws_load_client ws_load_client.cpp)

@@ -32,7 +32,7 @@ class SteadyClock : public Clock {
   bool woken_ = false;
 };
 
-// Host steady-clock nanoseconds (the time base of AmpFrame::t_received_ns).
+// Host steady-clock nanoseconds (the time base of Frame::t_received_ns).
 std::int64_t steadyNowNs();
 
 }  // namespace emalive::drivers

@@ -1,12 +1,15 @@
 #pragma once
-// The one interface of every frame source (serial, USB, replay, synthetic), after the tracking
+// The one interface of every frame source (cs5 and RTC3D network devices, serial, USB, replay,
+// synthetic), after the tracking
 // drivers of libsurvive and Monado: a source owns one thread, pushes frames and status changes
 // into a FrameSink, and reports its state and counters to any thread. Nothing escapes the source
 // thread: every failure becomes state Error (or Disconnected) with a reason, and counters.
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "protocol/frame.hpp"
 
@@ -29,14 +32,35 @@ struct SourceCounters {
   std::uint64_t crc_errors = 0;      // link frames dropped for a bad CRC (or bad header)
   std::uint64_t resyncs = 0;         // times the link decoder discarded bytes to find a frame
   std::uint64_t reconnects = 0;      // successful reconnections after a loss of the device
-  std::uint64_t bytes_received = 0;  // raw bytes read from the device (link sources)
+  std::uint64_t bytes_received = 0;  // raw bytes read from the device (link and network sources)
+  std::uint64_t repeats = 0;         // samples delivered again by a polled device (cs5), dropped
+  std::uint64_t decode_errors = 0;   // device replies or packets that could not be decoded, dropped
+  std::uint64_t stalls = 0;          // times the source went from streaming to stalled
+  std::uint64_t counter_resets = 0;  // device counter went backwards (device restarted): not a gap
+};
+
+// What a source knows of its device: the `device` object of the status. Fields a source cannot
+// know stay empty or zero.
+struct SourceDevice {
+  std::string model;         // e.g. "AG500", "AG501", "NDI Wave", "replay", "synth"
+  std::string layout;        // e.g. "12 sensors x 6 transmitters (960-byte replies)"; empty until known
+  std::string frames;        // "amplitudes" or "poses"; empty until known
+  int sensors = 0;
+  int transmitters = 0;      // amplitude values per sensor; 0 for pose-only devices
+  double nominal_rate_hz = 0;   // what the device is set to (options, file header)
+  double measured_rate_hz = 0;  // measured from device timestamps or counters; 0 until known
+  bool has_sweep = false;       // the device reports a sweep state (cs5)
+  bool sweep_recording = false; // cs5: the device is recording a sweep
+  std::uint32_t sweep_number = 0;
+  std::vector<std::string> labels;  // sensor names the device reports (RTC3D tool labels)
+  std::string peer;             // host:port of a network device
 };
 
 // Where a source delivers. Both calls come from the source's thread and must not block
 // (the server's bounded queue, the recorder).
 struct FrameSink {
   virtual ~FrameSink() = default;
-  virtual void onFrame(const protocol::AmpFrame& frame) = 0;
+  virtual void onFrame(const protocol::Frame& frame) = 0;
   virtual void onStatus(const SourceStatus& status) = 0;
 };
 
@@ -62,11 +86,16 @@ class FrameSource {
   virtual double rateHz() const { return 0.0; }
   // True once a finite source (a replay without loop) has delivered its last frame.
   virtual bool finished() const { return false; }
+  // What the source knows of its device (thread-safe).
+  virtual SourceDevice device() const = 0;
+  // SCHED_FIFO priority for the source's thread (0: normal), applied by that thread itself when
+  // it delivers its first frame (drivers/thread_priority.hpp). Call before start().
+  virtual void setRealtimePriority(int /*priority*/) {}
+  // Length of a finite recording (replay), seconds; nullopt for live devices.
+  virtual std::optional<double> durationS() const { return std::nullopt; }
+  // The kind of frames this source delivers, when it is known before the first frame (replay,
+  // synth, serial, USB); nullopt for network devices, which learn it from the device.
+  virtual std::optional<protocol::FrameKind> frameKind() const { return std::nullopt; }
 };
-
-// Opens a source from its URI (see source_uri.hpp for the contract). Throws SourceUriError naming
-// the wrong part of a bad URI, protocol::FormatError for an unreadable replay file. Does not
-// start the source.
-std::unique_ptr<FrameSource> openSource(std::string_view uri);
 
 }  // namespace emalive::drivers

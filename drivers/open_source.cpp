@@ -1,7 +1,10 @@
-// openSource: URI -> the matching FrameSource (not started).
+#include "drivers/open_source.hpp"
+
 #include <type_traits>
 
+#include "drivers/cs5/cs5_source.hpp"
 #include "drivers/frame_source.hpp"
+#include "drivers/rtc3d/rtc3d_source.hpp"
 #include "drivers/replay/replay_source.hpp"
 #include "drivers/serial/serial_source.hpp"
 #include "drivers/source_uri.hpp"
@@ -10,7 +13,7 @@
 
 namespace emalive::drivers {
 
-std::unique_ptr<FrameSource> openSource(std::string_view uri) {
+std::unique_ptr<FrameSource> openSource(std::string_view uri, const SourceContext& context) {
   SourceSpec spec = parseSourceUri(uri);
   return std::visit(
       [&](const auto& o) -> std::unique_ptr<FrameSource> {
@@ -21,12 +24,14 @@ std::unique_ptr<FrameSource> openSource(std::string_view uri) {
           return std::make_unique<SerialSource>(o);
         } else if constexpr (std::is_same_v<T, UsbOptions>) {
           return std::make_unique<UsbSource>(o);
+        } else if constexpr (std::is_same_v<T, Cs5Options>) {
+          return makeCs5Source(o);
+        } else if constexpr (std::is_same_v<T, Rtc3dOptions>) {
+          return makeRtc3dSource(o);
         } else {
-          SynthGeneratorFactory factory = synthGeneratorFactory();
-          if (!factory)
-            throw SourceUriError("source URI '" + std::string(uri) +
-                                 "': no simulator is registered in this program for synth:");
-          return std::make_unique<SynthSource>(o, factory(o));
+          if (!context.synth_generator)
+            throw SourceUriError("source URI '" + std::string(uri) + "': this program has no simulator for synth:");
+          return std::make_unique<SynthSource>(o, context.synth_generator(o));
         }
       },
       spec);

@@ -55,7 +55,7 @@ void PacedSource::run() {
     std::uint64_t k = 0;  // frames emitted
     bool paused = false;
     bool have_frame = false;
-    protocol::AmpFrame frame;
+    protocol::Frame frame;
     pacer_.anchor(clock_->nowNs(), 0);
     while (!stop_) {
       {

@@ -32,7 +32,7 @@ class PacedSource : public SourceBase, public PlaybackControl {
  protected:
   // Source thread: fills the next frame (amp, valid_mask, seq, t_device_s) and returns true, or
   // returns false at the end of the stream. Exceptions become state Error with their message.
-  virtual bool produce(protocol::AmpFrame& frame) = 0;
+  virtual bool produce(protocol::Frame& frame) = 0;
   // Source thread: moves to a position (seconds from the start). Default: not seekable.
   virtual void doSeek(double /*seconds*/) {}
 

@@ -76,12 +76,56 @@ std::uint16_t hex16(std::string_view uri, std::string_view what, std::string_vie
   return static_cast<std::uint16_t>(std::strtoul(std::string(s).c_str(), nullptr, 16));
 }
 
+// HOST[:PORT] or [V6]:PORT into net (the port keeps its default when absent).
+void parseHostPort(std::string_view uri, std::string_view body, const std::string& scheme, NetworkOptions& net) {
+  if (body.empty()) fail(uri, scheme + " needs a host (" + scheme + ":HOST[:PORT])");
+  std::string_view host = body, port;
+  if (body.front() == '[') {
+    const std::size_t close = body.find(']');
+    if (close == std::string_view::npos) fail(uri, "IPv6 host '" + std::string(body) + "' lacks its ']'");
+    host = body.substr(1, close - 1);
+    std::string_view after = body.substr(close + 1);
+    if (!after.empty()) {
+      if (after.front() != ':') fail(uri, "expected ':PORT' after the IPv6 host, found '" + std::string(after) + "'");
+      port = after.substr(1);
+    }
+  } else if (const std::size_t c = body.rfind(':'); c != std::string_view::npos) {
+    host = body.substr(0, c);
+    port = body.substr(c + 1);
+    if (host.find(':') != std::string_view::npos) fail(uri, "an IPv6 host must be in brackets ([::1]:PORT)");
+  }
+  if (host.empty()) fail(uri, scheme + " needs a host (" + scheme + ":HOST[:PORT])");
+  if (host.find_first_of("/?#@ ") != std::string_view::npos) fail(uri, "host '" + std::string(host) + "' is not a host name or address");
+  net.host = std::string(host);
+  if (body.back() == ':' || (!port.empty() && port.find_first_not_of("0123456789") != std::string_view::npos))
+    fail(uri, "port '" + std::string(port) + "' is not a number");
+  if (!port.empty()) net.port = static_cast<std::uint16_t>(toInt(uri, "port", std::string(port), 1, 65535));
+}
+
+// The connection parameters both network sources take (NET in source_uri.hpp).
+const std::set<std::string> kNetParams = {"connect_timeout_ms", "stall_ms", "silence_ms", "max_backoff_ms"};
+
+void parseNetParams(std::string_view uri, Params& p, NetworkOptions& net) {
+  auto ms = [&](const char* key, int& out) {
+    if (p.count(key)) out = static_cast<int>(toInt(uri, key, p[key], 1, 3600000));
+  };
+  ms("connect_timeout_ms", net.connect_timeout_ms);
+  ms("stall_ms", net.stall_ms);
+  ms("silence_ms", net.silence_timeout_ms);
+  ms("max_backoff_ms", net.max_backoff_ms);
+}
+
+std::set<std::string> withNet(std::set<std::string> own) {
+  own.insert(kNetParams.begin(), kNetParams.end());
+  return own;
+}
+
 }  // namespace
 
 SourceSpec parseSourceUri(std::string_view uri) {
   std::size_t colon = uri.find(':');
   if (colon == std::string_view::npos || colon == 0)
-    fail(uri, "missing scheme (replay:, serial:, usb: or synth:)");
+    fail(uri, "missing scheme (replay:, serial:, usb:, synth:, cs5: or rtc3d:)");
   std::string scheme(uri.substr(0, colon));
   std::string_view rest = uri.substr(colon + 1);
   std::size_t q = rest.find('?');
@@ -159,7 +203,30 @@ SourceSpec parseSourceUri(std::string_view uri) {
     if (p.count("speed")) o.speed = toDouble(uri, "speed", p["speed"], 0.0, 1000.0);
     return o;
   }
-  fail(uri, "unknown scheme '" + scheme + ":' (expected replay:, serial:, usb: or synth:)");
+  if (scheme == "cs5") {
+    Cs5Options o;
+    parseHostPort(uri, body, scheme, o.net);
+    Params p = parseQuery(uri, query, withNet({"poll_hz", "use", "rate"}), scheme);
+    parseNetParams(uri, p, o.net);
+    if (p.count("poll_hz")) o.poll_hz = toDouble(uri, "poll_hz", p["poll_hz"], 1.0, 20000.0);
+    if (p.count("use")) {
+      const std::string& u = p["use"];
+      if (u == "amplitudes") o.use = Cs5Use::Amplitudes;
+      else if (u == "positions") o.use = Cs5Use::Positions;
+      else fail(uri, "parameter 'use=" + u + "' is not amplitudes or positions");
+    }
+    if (p.count("rate")) o.rate_hz = toDouble(uri, "rate", p["rate"], 1.0, 10000.0);
+    return o;
+  }
+  if (scheme == "rtc3d") {
+    Rtc3dOptions o;
+    parseHostPort(uri, body, scheme, o.net);
+    Params p = parseQuery(uri, query, withNet({"frequency"}), scheme);
+    parseNetParams(uri, p, o.net);
+    if (p.count("frequency")) o.frequency_hz = toDouble(uri, "frequency", p["frequency"], 1.0, 10000.0);
+    return o;
+  }
+  fail(uri, "unknown scheme '" + scheme + ":' (expected replay:, serial:, usb:, synth:, cs5: or rtc3d:)");
 }
 
 }  // namespace emalive::drivers

@@ -4,6 +4,10 @@
 //   serial:/dev/ttyUSB0[?baud=921600&flow=none|hardware|software&stall_ms=200]
 //   usb:VID:PID[?serial=S&interface=0&endpoint=0x81&transfers=4&size=16384&stall_ms=200]
 //   synth:[seed=1&noise=0.0004&rate=200&speed=1&layout=mngu0]   (a leading '?' is accepted too)
+//   cs5:HOST[:PORT][?poll_hz=1000&use=amplitudes|positions&rate=HZ&NET]   Carstens cs5recorder, port 30303
+//   rtc3d:HOST[:PORT][?frequency=HZ&NET]                              NDI Wave RTC3D server, port 3030
+// NET, for both: connect_timeout_ms=2000&stall_ms=200&silence_ms=3000&max_backoff_ms=2000.
+// HOST is a name, an IPv4 literal or an IPv6 literal in brackets ([::1]:3030).
 // VID and PID are 4 hex digits. Unknown schemes or parameters, malformed numbers and values out
 // of range throw SourceUriError naming the part that is wrong.
 #include <cstdint>
@@ -11,6 +15,8 @@
 #include <string>
 #include <string_view>
 #include <variant>
+
+#include "drivers/net/tcp_device_source.hpp"
 
 namespace emalive::drivers {
 
@@ -56,7 +62,23 @@ struct SynthOptions {
   double speed = 1.0;     // 0 = as fast as possible
 };
 
-using SourceSpec = std::variant<ReplayOptions, SerialOptions, UsbOptions, SynthOptions>;
+// What the AG500 layout of cs5 delivers (the AG501 layouts always deliver Carstens' poses: our
+// solver models the AG500 only).
+enum class Cs5Use { Amplitudes, Positions };
+
+struct Cs5Options {
+  NetworkOptions net{"", 30303};
+  double poll_hz = 1000;  // `data` polls per second; well above the device rate, repeats are dropped
+  Cs5Use use = Cs5Use::Amplitudes;
+  double rate_hz = 0;     // the device's sample rate; 0: 200 Hz (AG500) or 250 Hz (AG501) by layout
+};
+
+struct Rtc3dOptions {
+  NetworkOptions net{"", 3030};
+  double frequency_hz = 0;  // 0: StreamFrames AllFrames (every frame); else Frequency:n
+};
+
+using SourceSpec = std::variant<ReplayOptions, SerialOptions, UsbOptions, SynthOptions, Cs5Options, Rtc3dOptions>;
 
 // Parses a source URI. Throws SourceUriError.
 SourceSpec parseSourceUri(std::string_view uri);

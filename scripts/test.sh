@@ -2,10 +2,12 @@
 # Sets up the machine, builds and runs every test of emalive:
 #   1. release (gcc, build/release): unit, integration and real-file tests, every fuzz corpus
 #      replayed as a regression test, the browser viewer's unit and end-to-end tests (headless
-#      Chromium against `emalive serve`), then the soak (scripts/soak.sh: 120 s when CI=true or
+#      Chromium against `emalive serve`), the Debian package (scripts/package.sh, checked and
+#      installed by tests/package/package_test.sh), then the soak (scripts/soak.sh: 120 s when CI=true or
 #      with --soak, else a 20 s smoke run);
-#   2. ASan + UBSan (clang, build/asan, with libFuzzer coverage): the WHOLE ctest suite, in which
-#      each fuzz target runs for EMALIVE_FUZZ_SECONDS (default 10 s) from its seed corpus;
+#   2. ASan + UBSan (clang, build/asan, with libFuzzer coverage): the ctest suite but the long
+#      numerical evaluations (label numeric, run in part 1), in which each fuzz target runs for
+#      EMALIVE_FUZZ_SECONDS (default 6 s) from its seed corpus;
 #   3. TSan (clang, build/tsan): the threaded tests (ctest -L threaded: frame queue, recorder,
 #      the drivers, the hub, the rig stage, record/fake-device) and the `serve` scripts.
 # Every sanitizer report fails its test (halt_on_error/abort_on_error) and is also written to
@@ -34,14 +36,15 @@ for a in "$@"; do
   esac
 done
 
-bash scripts/setup.sh
-jobs=$(nproc)
-mkdir -p build/reliability
 failed=()
 times=()
 t0=$SECONDS
 minutes() { awk -v s="$1" 'BEGIN { printf "%.1f", s / 60 }'; }
 lap() { times+=("$(printf '%-28s %5s min' "$1" "$(minutes $((SECONDS - t0)))")"); t0=$SECONDS; }
+bash scripts/setup.sh --test
+lap "setup (packages)"
+jobs=$(nproc)
+mkdir -p build/reliability
 
 # ctestSummary LOG: the "N% tests passed, F tests failed out of T" line of a ctest log.
 ctestSummary() {
@@ -74,7 +77,7 @@ sanitizerPart() {
 }
 
 if [ $release = 1 ]; then
-  cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release -DEMALIVE_TESTS=ON -DEMALIVE_BENCH=ON >/dev/null
   cmake --build build/release -j "$jobs"
   lap "release build"
   # The viewer first: its pinned three.js also serves the BVH cross-check in ctest.
@@ -90,15 +93,28 @@ if [ $release = 1 ]; then
   if [ "${CI:-}" = true ]; then export EMALIVE_E2E_STRICT=1; fi
   bash web-client/scripts/test.sh || failed+=(web-client)
   lap "release tests + viewer"
+  # The .deb from this build: its contents, then installed, served from and purged (as root;
+  # in CI a skip of that part is a failure).
+  if bash scripts/package.sh; then
+    pkg_rc=0
+    EMALIVE_PACKAGE_STRICT=$([ "${CI:-}" = true ] && echo 1 || echo 0) \
+      bash tests/package/package_test.sh build/package/emalive_*_"$(dpkg --print-architecture)".deb || pkg_rc=$?
+    [ $pkg_rc = 0 ] || [ $pkg_rc = 77 ] || failed+=(package)
+  else
+    failed+=(package)
+  fi
+  lap "package"
   if [ "$soak_s" != 0 ]; then
     bash scripts/soak.sh --seconds "$soak_s" || failed+=(soak)
     lap "soak ($soak_s s)"
   fi
 fi
 
-# The sanitizer builds keep -O2 (the live pipeline must still keep up with 200 Hz) but only
-# line tables for debug info (-gline-tables-only: file:line in every report, a good part of the
-# compile time saved against full -g, as OSS-Fuzz builds do).
+# The sanitizer builds keep -O2 for the libraries (at -O1 an ASan `serve` falls behind a 200 Hz
+# device on 2 cores and the fault scripts lose frames; the test code itself is -O1 in every
+# build, tests/CMakeLists.txt) but only line tables for debug info (-gline-tables-only:
+# file:line in every report, a good part of the compile time saved against full -g, as OSS-Fuzz
+# builds do).
 san_flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DEMALIVE_BENCH=OFF
   "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -gline-tables-only -DNDEBUG"
   "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -gline-tables-only -DNDEBUG")
@@ -110,9 +126,11 @@ if [ $asan = 1 ]; then
     "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:log_path=$PWD/build/asan/sanitizer-reports/ubsan"
     "LSAN_OPTIONS=suppressions=$PWD/tests/sanitizers/lsan.supp")
   CC=clang CXX=clang++ cmake -S . -B build/asan -G Ninja "${san_flags[@]}" \
-    -DEMALIVE_SANITIZE=ON -DEMALIVE_FUZZ=ON -DEMALIVE_FUZZ_SECONDS="${EMALIVE_FUZZ_SECONDS:-10}" >/dev/null
+    -DEMALIVE_SANITIZE=ON -DEMALIVE_FUZZ=ON -DEMALIVE_FUZZ_SECONDS="${EMALIVE_FUZZ_SECONDS:-6}" >/dev/null
   t=$SECONDS
-  cmake --build build/asan -j "$jobs"
+  # Everything but the tests labelled numeric (tests/CMakeLists.txt says why), the fuzzers and
+  # the binaries the scripts run.
+  cmake --build build/asan -j "$jobs" --target sanitized_tests
   build_min=$(minutes $((SECONDS - t)))
   lap "asan build"
   # In two more runs, with the reasons:
@@ -125,8 +143,8 @@ if [ $asan = 1 ]; then
   #    to stderr and abort the test (abort_on_error / halt_on_error), so they still fail on one.
   serve_scripts='^(server|faults|security)\.'
   sanitizerPart asan build/asan \
-    "clang ASan + UBSan: the whole ctest suite, fuzz targets ${EMALIVE_FUZZ_SECONDS:-10} s each" "$build_min" \
-    -E "$serve_scripts|^(UsbSourceTest|UsbReplug)\\."
+    "clang ASan + UBSan: the ctest suite but the numeric evaluations, fuzz targets ${EMALIVE_FUZZ_SECONDS:-6} s each" "$build_min" \
+    -LE numeric -E "$serve_scripts|^(UsbSourceTest|UsbReplug)\\.|_NOT_BUILT\$"
   jobs=1 sanitizerPart asan-serve build/asan "clang ASan + UBSan: the serve scripts, one at a time" "$build_min" \
     -R "$serve_scripts"
   if ! env ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \

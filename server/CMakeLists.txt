@@ -1,3 +1,4 @@
+add_subdirectory(log)
 add_subdirectory(pipeline)
 add_subdirectory(hub)
 add_subdirectory(daemon)

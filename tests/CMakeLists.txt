@@ -12,10 +12,18 @@ target_link_libraries(emalive_test_support INTERFACE GTest::gtest GTest::gtest_m
 
 # emalive_add_test(NAME SOURCES... LIBS ... [LABELS ...]): one GoogleTest executable, its tests
 # discovered. LABELS threaded: the test runs threads (also built and run under TSan, ctest -L threaded).
+# LABELS numeric: a long numerical evaluation (solver and rig accuracy on simulated and real
+# sessions, collision fields, offline animation, registration) on fixed, trusted inputs. It runs
+# in the release build only: under ASan these take minutes each and reach no code the other
+# tests, the fuzzers and the serve scripts do not already run there (the scripts drive solver,
+# rig and collision every frame). Every test without the label runs under ASan.
 function(emalive_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE emalive_test_support ${T_LIBS})
+  # The test code itself at -O1 (the libraries it tests keep their optimisation): GoogleTest's
+  # macros are costly to optimise and the tests' own loops are not what is measured.
+  target_compile_options(${name} PRIVATE -O1)
   set(props TIMEOUT 300)
   if(T_LABELS)
     # Several labels are one property value: keep their ';' through gtest_discover_tests's
@@ -25,6 +33,9 @@ function(emalive_add_test name)
     if("threaded" IN_LIST T_LABELS)
       set_property(GLOBAL APPEND PROPERTY EMALIVE_THREADED_TESTS ${name})
     endif()
+  endif()
+  if(NOT "numeric" IN_LIST T_LABELS)
+    set_property(GLOBAL APPEND PROPERTY EMALIVE_SANITIZED_TESTS ${name})
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()
@@ -46,3 +57,11 @@ add_subdirectory(fuzz)
 get_property(emalive_threaded GLOBAL PROPERTY EMALIVE_THREADED_TESTS)
 add_custom_target(threaded_tests)
 add_dependencies(threaded_tests emalive ${emalive_threaded})
+# `sanitized_tests`: every test not labelled numeric, the fuzzers and what the scripts run: the
+# AddressSanitizer build of the test command (ctest -LE numeric).
+get_property(emalive_sanitized GLOBAL PROPERTY EMALIVE_SANITIZED_TESTS)
+add_custom_target(sanitized_tests)
+add_dependencies(sanitized_tests emalive make_stream_fixtures ${emalive_sanitized})
+if(EMALIVE_FUZZ)
+  add_dependencies(sanitized_tests fuzzers)
+endif()

@@ -9,7 +9,9 @@
 namespace emalive::drivers {
 
 SerialSource::SerialSource(const SerialOptions& options)
-    : options_(options), port_(io_), reopen_timer_(io_), watchdog_(io_) {}
+    : options_(options), port_(io_), reopen_timer_(io_), watchdog_(io_) {
+  setDevice(ag500LinkDevice("AG500 (device link over serial)", options.device));
+}
 
 SerialSource::~SerialSource() { stop(); }
 
@@ -103,7 +105,7 @@ void SerialSource::startRead() {
     std::int64_t now = steadyNowNs();
     addBytes(n);
     bool got = false;
-    decoder_.feed(buf_.data(), n, now, [&](const protocol::AmpFrame& f) {
+    decoder_.feed(buf_.data(), n, now, [&](const protocol::Frame& f) {
       got = true;
       takeLinkCounters(decoder_.counters());
       deliver(f);

@@ -1,7 +1,8 @@
 #pragma once
 // The simulator as a live source. drivers/ never links emalive_core: the program passes in a
-// generator (the core simulator, wrapped) through setSynthGeneratorFactory; openSource("synth:…")
-// asks that factory for a generator built from the URI's options.
+// generator factory (the core simulator, wrapped) where it opens the source
+// (SourceContext::synth_generator, open_source.hpp), which builds a generator from the URI's
+// options.
 #include <functional>
 #include <memory>
 
@@ -12,23 +13,18 @@ namespace emalive::drivers {
 
 // Fills frame.amp and frame.valid_mask of the next frame (seq and t_device_s are set by the
 // source: frame k has seq k and t_device_s = k / rate). Returns false at the end of the stream.
-using SynthGenerator = std::function<bool(protocol::AmpFrame& frame)>;
+using SynthGenerator = std::function<bool(protocol::Frame& frame)>;
 using SynthGeneratorFactory = std::function<SynthGenerator(const SynthOptions& options)>;
-
-// Registers the factory used by openSource("synth:…"); call once at program start. An empty
-// factory unregisters. Thread-safe.
-void setSynthGeneratorFactory(SynthGeneratorFactory factory);
-// The registered factory (empty if none).
-SynthGeneratorFactory synthGeneratorFactory();
 
 class SynthSource : public PacedSource {
  public:
   SynthSource(const SynthOptions& options, SynthGenerator generator,
               std::shared_ptr<Clock> clock = nullptr);
   ~SynthSource() override;
+  std::optional<protocol::FrameKind> frameKind() const override { return protocol::FrameKind::Amplitudes; }
 
  protected:
-  bool produce(protocol::AmpFrame& frame) override;
+  bool produce(protocol::Frame& frame) override;
 
  private:
   SynthGenerator generator_;

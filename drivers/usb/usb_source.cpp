@@ -22,7 +22,11 @@ std::string hex4(std::uint16_t v) {
 
 std::string usbErrorName(int code) { return libusb_error_name(code); }
 
-UsbSource::UsbSource(const UsbOptions& options) : options_(options) {}
+UsbSource::UsbSource(const UsbOptions& options) : options_(options) {
+  char id[16];
+  std::snprintf(id, sizeof id, "%04x:%04x", options.vid, options.pid);
+  setDevice(ag500LinkDevice("AG500 (device link over USB)", id));
+}
 
 UsbSource::~UsbSource() { stop(); }
 
@@ -191,7 +195,7 @@ void UsbSource::handleTransfer(libusb_transfer* t) {
         std::int64_t now = steadyNowNs();
         addBytes(static_cast<std::uint64_t>(t->actual_length));
         decoder_.feed(t->buffer, static_cast<std::size_t>(t->actual_length), now,
-                      [&](const protocol::AmpFrame& f) {
+                      [&](const protocol::Frame& f) {
                         last_frame_ns_ = now;
                         takeLinkCounters(decoder_.counters());
                         deliver(f);

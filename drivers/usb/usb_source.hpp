@@ -30,6 +30,7 @@ class UsbSource : public SourceBase {
   void start(FrameSink& sink) override;
   void stop() override;
   double rateHz() const override { return protocol::kAg500RateHz; }
+  std::optional<protocol::FrameKind> frameKind() const override { return protocol::FrameKind::Amplitudes; }
 
  private:
   void run();

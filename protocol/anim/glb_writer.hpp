@@ -1,22 +1,22 @@
 #pragma once
 // A small, explicit glTF 2.0 binary (.glb) writer for one animated speech session
-// (docs/animate.md): a deforming mesh (the tongue) as morph targets, one target per frame, and
-// rigid meshes (maxilla, mandible) as nodes, optionally animated by a translation + rotation
-// channel. Every frame is a keyframe at its own time stamp (the samplers' input), so the
-// animation covers every frame; the morph weights of frame i are the unit vector e_i with LINEAR
-// interpolation, which reproduces frame i exactly at its time and blends neighbours in between.
+// (docs/animate.md): a deforming mesh (the tongue) as a base mesh plus a few morph targets
+// whose weights are keyframed at every frame's time stamp (LINEAR), and rigid meshes (maxilla,
+// mandible) as nodes, optionally animated by a translation + rotation channel. The targets are
+// whatever the caller chose (emalive animate: the mean offset with weight 1 and a PCA basis,
+// core/anim/morph_basis.hpp); the writer only lays them out.
 //
 // Units and axes: the caller passes glTF coordinates already (metres, +Y up, +Z the asset's
-// front); see toGltfAxes() in cli/animate_* for the head-frame mapping.
+// front); see toGltf() in cli/animate_output.cpp for the head-frame mapping.
 //
-// Size: each frame stores a position and a normal delta per vertex (24 bytes), and the weights
-// accessor holds frames² floats; decimate the frames (emalive animate --rate) for long sessions.
-// The BIN chunk is streamed: the frames are requested twice (min/max for the JSON, then the
-// bytes), so nothing of size frames × vertices is held in memory.
+// Size: 24 bytes per vertex per target (position and normal delta, float32) plus
+// frames × targets weights: linear in the number of frames. The file is validated by the
+// Khronos glTF validator in the tests (tests/cli/animate_gltf_validate.*): every accessor has a
+// bufferView of its own, morph POSITION accessors carry min/max.
 #include <array>
 #include <cstdint>
-#include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace emalive::protocol {
@@ -39,23 +39,28 @@ struct GlbRigidNode {
   std::vector<GlbPose> poses;  // empty: static at identity; else one per frame
 };
 
+// One morph target: position and normal deltas from the base, one per base vertex.
+struct GlbMorphTarget {
+  std::string name;  // in mesh.extras.targetNames
+  std::vector<std::array<float, 3>> positions;
+  std::vector<std::array<float, 3>> normals;
+};
+
 struct GlbAnimation {
   std::string scene_name = "emalive session";
   std::string generator = "emalive";
   std::vector<double> times_s;  // frame time stamps, strictly increasing, first >= 0
   GlbMesh morph_base;           // the deforming mesh at rest (its base positions and normals)
+  std::vector<GlbMorphTarget> morph_targets;
+  std::vector<float> morph_weights;  // frames × targets, frame-major (frame f's weights together)
+  std::vector<std::pair<std::string, double>> morph_extras;  // numbers for the mesh's extras (e.g. the basis error)
   std::vector<GlbRigidNode> rigid;
 };
 
-// Fills the positions and normals of `frame` (0-based, in order 0..frames-1; each pass calls it
-// once per frame in increasing order). Sizes are those of morph_base.
-using GlbFrameSource =
-    std::function<void(std::size_t frame, std::vector<std::array<float, 3>>& positions,
-                       std::vector<std::array<float, 3>>& normals)>;
-
-// Writes the .glb. Throws FormatError when the file cannot be written, std::invalid_argument
-// when the animation is inconsistent (sizes, non-increasing times, no frames).
+// Writes the .glb. Throws FormatError when the file cannot be written or would exceed the GLB's
+// 4 GiB, std::invalid_argument when the animation is inconsistent (sizes, non-increasing times,
+// no frames, no morph targets).
 // Returns the number of bytes written.
-std::uint64_t writeAnimatedGlb(const std::string& path, const GlbAnimation& animation, const GlbFrameSource& frames);
+std::uint64_t writeAnimatedGlb(const std::string& path, const GlbAnimation& animation);
 
 }  // namespace emalive::protocol

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "protocol/format_error.hpp"
+#include "protocol/read_file.hpp"
 
 namespace emalive::protocol {
 
@@ -88,11 +89,7 @@ TapadCalibration parseTapadIni(const std::string& text, const std::string& sourc
 }
 
 TapadCalibration readTapadIni(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw FormatError::inFile(path, "a readable ag500.ini file", "cannot open");
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return parseTapadIni(ss.str(), path);
+  return parseTapadIni(readWholeFile(path, "a readable ag500.ini file"), path);
 }
 
 }  // namespace emalive::protocol

@@ -1,5 +1,6 @@
 #include "protocol/formats/ag50x_header.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -61,7 +62,10 @@ SweepHeader readAg50xHeader(BinaryFileReader& file, SweepFormat expected) {
   h.version = start[13] - '0';
   long long size = 0;
   std::string_view digits(start + kLine1, got >= sizeof start ? 8 : 0);
-  if (got < sizeof start || start[kLine1 + 8] != '\n' || !parseInt64(digits, size) || size < 0)
+  const bool eight_digits = digits.size() == 8 && std::all_of(digits.begin(), digits.end(), [](char c) {
+    return c >= '0' && c <= '9';
+  });  // parseInt64 alone would take "+0000402"
+  if (got < sizeof start || start[kLine1 + 8] != '\n' || !eight_digits || !parseInt64(digits, size) || size < 0)
     throw FormatError::atOffset(path, kLine1, "the header size as 8 decimal digits and a newline",
                                 quoteForMessage(std::string_view(start + kLine1, got - kLine1)));
   if (size < static_cast<long long>(sizeof start) || size > kAg50xMaxHeaderBytes)
@@ -102,8 +106,8 @@ SweepHeader readAg50xHeader(BinaryFileReader& file, SweepFormat expected) {
       have_channels = true;
     } else if (key == "SamplingFrequencyHz") {
       double r;
-      if (!parseDouble(value, r) || !(r > 0) || !std::isfinite(r))
-        throw FormatError::atOffset(path, at, "a positive SamplingFrequencyHz", quoteForMessage(value));
+      if (!parseDouble(value, r) || !saneSampleRate(r))
+        throw FormatError::atOffset(path, at, "SamplingFrequencyHz between 0.1 and 100000", quoteForMessage(value));
       h.rate_hz = r;
       have_rate = true;
     } else if (key.rfind("Calf_Channel_", 0) == 0) {
@@ -132,13 +136,19 @@ SweepHeader readAg50xHeader(BinaryFileReader& file, SweepFormat expected) {
       throw FormatError::atOffset(path, sizeof start,
                                   std::to_string(h.channels) + " Calf_Channel_ lines (NumberOfChannels)",
                                   std::to_string(calf.size()));
+    // Channels are numbered from 0 or from 1: which one Carstens' software writes is not
+    // verified, so both are accepted, as long as the numbers are consecutive.
+    int base = calf.front().first;
+    for (const auto& kv : calf) base = std::min(base, kv.first);
     h.calibration.assign(h.channels, {});
     for (auto& [k, v] : calf) {
-      if (k >= h.channels || !h.calibration[k].empty())
+      const int c = k - base;
+      if (base > 1 || c >= h.channels || !h.calibration[c].empty())
         throw FormatError::atOffset(path, sizeof start,
-                                    "one Calf_Channel_k line for each k = 0.." + std::to_string(h.channels - 1),
+                                    "one Calf_Channel_k line for each k = 0.." + std::to_string(h.channels - 1) +
+                                        " (or 1.." + std::to_string(h.channels) + ")",
                                     "Calf_Channel_" + std::to_string(k));
-      h.calibration[k] = std::move(v);
+      h.calibration[c] = std::move(v);
     }
   } else {
     h.transmitters = 0;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "protocol/formats/pos_record.hpp"
+#include "protocol/pose_angles.hpp"  // axisFromAngles
 #include "protocol/formats/sweep_header.hpp"
 
 namespace emalive::protocol {
@@ -40,7 +41,5 @@ std::string bvhMotionLine(const BvhLayout& layout, const PosRecord* records);
 // (need not be unit length).
 std::array<double, 3> shortestArcEulerXyzDeg(const std::array<double, 3>& from,
                                              const std::array<double, 3>& to);
-// Coil axis (unit) from file angles: (cos th cos ph, cos th sin ph, sin th).
-std::array<double, 3> axisFromAngles(double phi_deg, double theta_deg);
 
 }  // namespace emalive::protocol

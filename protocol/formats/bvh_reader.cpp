@@ -10,6 +10,7 @@
 #include "protocol/formats/bvh.hpp"
 #include "protocol/formats/pos_source.hpp"
 #include "protocol/formats/text_lines.hpp"
+#include "protocol/math_constants.hpp"
 
 namespace emalive::protocol::detail {
 
@@ -17,7 +18,7 @@ namespace {
 
 constexpr int kMaxDepth = 64;
 constexpr std::size_t kMaxTokens = 200000;  // a 24-coil hierarchy has ~800
-constexpr double kDeg = M_PI / 180.0;
+constexpr double kDeg = kRadPerDeg;
 
 struct Token {
   std::string text;
@@ -221,8 +222,8 @@ class BvhPosSource : public PosSource {
     nextNonEmpty("'Frame Time: seconds'");
     double dt;
     if (f.size() != 3 || upper(std::string(f[0])) != "FRAME" || upper(std::string(f[1])) != "TIME:" ||
-        !parseDouble(f[2], dt) || !(dt > 0) || !std::isfinite(dt))
-      fail(lines_.lineNumber(), "'Frame Time: <positive seconds>'", quoteForMessage(line));
+        !parseDouble(f[2], dt) || !(dt > 0) || !std::isfinite(dt) || !saneSampleRate(1.0 / dt))
+      fail(lines_.lineNumber(), "'Frame Time: <seconds>' between 0.00001 and 10 (0.1 Hz to 100 kHz)", quoteForMessage(line));
     double rate = 1.0 / dt;
     header_.rate_hz = std::round(rate * 1000.0) / 1000.0;
     header_.samples = frames_;

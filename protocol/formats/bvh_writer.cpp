@@ -8,12 +8,13 @@
 #include "protocol/formats/bvh.hpp"
 #include "protocol/formats/pos_source.hpp"
 #include "protocol/formats/text_lines.hpp"
+#include "protocol/math_constants.hpp"
 
 namespace emalive::protocol {
 
 namespace {
 
-constexpr double kDeg = 180.0 / M_PI;
+constexpr double kDeg = kDegPerRad;
 
 std::string safeName(const std::string& in) {
   std::string out;
@@ -57,11 +58,6 @@ std::string headerText(const BvhLayout& layout, const std::string& frames) {
 }
 
 }  // namespace
-
-std::array<double, 3> axisFromAngles(double phi_deg, double theta_deg) {
-  double p = phi_deg / kDeg, t = theta_deg / kDeg;
-  return {std::cos(t) * std::cos(p), std::cos(t) * std::sin(p), std::sin(t)};
-}
 
 std::array<double, 3> shortestArcEulerXyzDeg(const std::array<double, 3>& from, const std::array<double, 3>& to) {
   auto unit = [](std::array<double, 3> v) {

@@ -17,6 +17,7 @@
 #include "protocol/formats/binary_file.hpp"
 #include "protocol/formats/pos_source.hpp"
 #include "protocol/formats/text_lines.hpp"
+#include "protocol/math_constants.hpp"
 
 namespace emalive::protocol::detail {
 
@@ -44,8 +45,12 @@ class EstPosSource : public PosSource {
       readRaw(ahead_.back());
     }
     header_.rate_hz = kEstDefaultRateHz;
-    if (ahead_.size() == 2 && ahead_[1].time > ahead_[0].time)
+    if (ahead_.size() == 2 && ahead_[1].time > ahead_[0].time) {
       header_.rate_hz = roundRate(1.0 / (static_cast<double>(ahead_[1].time) - ahead_[0].time));
+      if (!saneSampleRate(header_.rate_hz))
+        throw FormatError::inFile(path, "frame times 0.00001 to 10 s apart (a rate of 0.1 Hz to 100 kHz)",
+                                  "times " + std::to_string(ahead_[0].time) + " and " + std::to_string(ahead_[1].time));
+    }
     if (options.rate_hz > 0) header_.rate_hz = options.rate_hz;
   }
   const SweepHeader& header() const override { return header_; }
@@ -254,8 +259,8 @@ class EstPosSource : public PosSource {
         double x = frame_.values[m.normal[0]], y = frame_.values[m.normal[1]], z = frame_.values[m.normal[2]];
         double r = std::sqrt(x * x + y * y + z * z);
         if (r > 0) {
-          out[3] = static_cast<float>(std::atan2(y, x) * 180.0 / M_PI);
-          out[4] = static_cast<float>(std::asin(std::max(-1.0, std::min(1.0, z / r))) * 180.0 / M_PI);
+          out[3] = static_cast<float>(std::atan2(y, x) * kDegPerRad);
+          out[4] = static_cast<float>(std::asin(std::max(-1.0, std::min(1.0, z / r))) * kDegPerRad);
         }
       }
       if (!frame_.valid)

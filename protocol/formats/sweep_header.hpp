@@ -12,6 +12,14 @@ namespace emalive::protocol {
 
 enum class SweepFormat { Auto, Ag500Amp, Ag500Pos, Ag50xAmp, Ag50xPos, CarstensTxt, EstTrack, Bvh };
 
+// The sample rates a file may state (docs/formats.md). EMA devices sample at 100-1250 Hz and
+// animations at a few to a few hundred frames a second; a rate outside 0.1 Hz .. 100 kHz is a
+// damaged header (the probe's SamplingFrequencyHz=1e-308 gave an infinite duration and a BVH
+// Frame Time of 1e+308), refused with an error naming the file and the value.
+inline constexpr double kMinSampleRateHz = 0.1;
+inline constexpr double kMaxSampleRateHz = 100000.0;
+inline bool saneSampleRate(double rate_hz) { return rate_hz >= kMinSampleRateHz && rate_hz <= kMaxSampleRateHz; }
+
 struct SweepHeader {
   SweepFormat format = SweepFormat::Auto;
   int channels = 12;

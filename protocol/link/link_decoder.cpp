@@ -107,7 +107,7 @@ void LinkDecoder::feed(const std::uint8_t* data, std::size_t size, std::int64_t 
       discard(1);
       continue;
     }
-    AmpFrame f;
+    Frame f;
     f.seq = extendSeq(getU32(p + 8));
     f.t_device_s = static_cast<double>(getU64(p + 12)) * 1e-6;
     f.t_received_ns = t_received_ns;

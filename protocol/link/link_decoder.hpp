@@ -27,7 +27,7 @@ struct LinkCounters {
 
 class LinkDecoder {
  public:
-  using FrameCallback = std::function<void(const AmpFrame&)>;
+  using FrameCallback = std::function<void(const Frame&)>;
 
   // Appends bytes and emits, through onFrame, every good frame they complete. t_received_ns is
   // stamped on those frames (the time the bytes arrived, host steady clock).

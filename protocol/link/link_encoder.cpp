@@ -19,7 +19,7 @@ void putU64(std::uint8_t* p, std::uint64_t v) {
 
 }  // namespace
 
-EncodedFrame encodeFrame(const AmpFrame& frame) {
+EncodedFrame encodeFrame(const Frame& frame) {
   EncodedFrame b{};
   std::memcpy(b.data(), kSync, 4);
   b[4] = kVersion;
@@ -40,7 +40,7 @@ EncodedFrame encodeFrame(const AmpFrame& frame) {
   return b;
 }
 
-void appendFrame(const AmpFrame& frame, std::vector<std::uint8_t>& out) {
+void appendFrame(const Frame& frame, std::vector<std::uint8_t>& out) {
   EncodedFrame b = encodeFrame(frame);
   out.insert(out.end(), b.begin(), b.end());
 }

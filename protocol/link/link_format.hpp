@@ -1,5 +1,5 @@
 #pragma once
-// The emalive device link, version 1: how one AmpFrame travels over a byte stream (serial line,
+// The emalive device link, version 1: how one Frame travels over a byte stream (serial line,
 // USB bulk endpoint, PTY). Documented byte by byte in docs/device-link.md; this header is the
 // single source of the numbers. All multi-byte fields are little-endian.
 //

@@ -188,74 +188,72 @@ class BodyReader {
   std::size_t offset_of_last_ = 0;
 };
 
-}  // namespace
+// The header: the encoding, the elements with their properties, where the body starts.
+struct PlyHeader {
+  PlyEncoding encoding = PlyEncoding::Ascii;
+  std::vector<Element> elements;
+  std::size_t body_offset = 0;
+  std::uint64_t lines = 0;  // header lines, for the body's line numbers
+};
 
-Mesh readPly(std::string_view bytes, const std::string& file) {
-  // Header.
+// One header line's "property ..." declaration.
+Property parseProperty(const std::vector<std::string_view>& t, std::string_view l, std::uint64_t line,
+                       const std::string& file) {
+  if (t.size() == 5 && t[1] == "list") {
+    auto ct = scalarFromName(t[2]);
+    auto it = scalarFromName(t[3]);
+    if (!ct || !it || !isInteger(*ct))
+      throw FormatError::atLine(file, line, "property list <integer count type> <type> <name>", shown(l));
+    return {std::string(t[4]), *it, true, *ct};
+  }
+  if (t.size() == 3) {
+    auto ty = scalarFromName(t[1]);
+    if (!ty) throw FormatError::atLine(file, line, "a PLY scalar type", shown(t[1]));
+    return {std::string(t[2]), *ty, false, Scalar::UInt8};
+  }
+  throw FormatError::atLine(file, line, "property <type> <name>", shown(l));
+}
+
+PlyHeader readHeader(std::string_view bytes, const std::string& file) {
+  PlyHeader h;
   std::size_t pos = 0;
   std::uint64_t line = 0;
   std::optional<PlyEncoding> enc;
-  std::vector<Element> elements;
   bool ended = false;
   while (!ended) {
     if (pos >= bytes.size())
       throw FormatError::atLine(file, line + 1, "a header line ('end_header')", "end of file");
     std::size_t end = bytes.find('\n', pos);
     if (end == std::string_view::npos)
-      throw FormatError::atLine(file, line + 1, "a header line ending in a newline",
-                                "end of file");
+      throw FormatError::atLine(file, line + 1, "a header line ending in a newline", "end of file");
     std::string_view l = bytes.substr(pos, end - pos);
     pos = end + 1;
     ++line;
     if (l.size() > 4096)
-      throw FormatError::atLine(file, line, "a header line of at most 4096 bytes",
-                                std::to_string(l.size()) + " bytes");
+      throw FormatError::atLine(file, line, "a header line of at most 4096 bytes", std::to_string(l.size()) + " bytes");
     const std::vector<std::string_view> t = split(l);
     if (line == 1) {
-      if (t.size() != 1 || t[0] != "ply")
-        throw FormatError::atLine(file, line, "'ply'", shown(l));
+      if (t.size() != 1 || t[0] != "ply") throw FormatError::atLine(file, line, "'ply'", shown(l));
       continue;
     }
     if (t.empty()) continue;
     if (t[0] == "comment" || t[0] == "obj_info") continue;
     if (t[0] == "format") {
-      if (t.size() != 3 || t[2] != "1.0")
-        throw FormatError::atLine(file, line, "format <encoding> 1.0", shown(l));
+      if (t.size() != 3 || t[2] != "1.0") throw FormatError::atLine(file, line, "format <encoding> 1.0", shown(l));
       if (t[1] == "ascii") enc = PlyEncoding::Ascii;
       else if (t[1] == "binary_little_endian") enc = PlyEncoding::BinaryLittleEndian;
       else if (t[1] == "binary_big_endian") enc = PlyEncoding::BinaryBigEndian;
-      else
-        throw FormatError::atLine(file, line,
-                                  "ascii, binary_little_endian or binary_big_endian", shown(t[1]));
+      else throw FormatError::atLine(file, line, "ascii, binary_little_endian or binary_big_endian", shown(t[1]));
     } else if (t[0] == "element") {
       std::uint64_t count = 0;
-      if (t.size() == 3) {
-        auto [p, ec] = std::from_chars(t[2].data(), t[2].data() + t[2].size(), count);
-        if (ec != std::errc() || p != t[2].data() + t[2].size())
-          throw FormatError::atLine(file, line, "element <name> <count>", shown(l));
-      } else {
+      if (t.size() != 3) throw FormatError::atLine(file, line, "element <name> <count>", shown(l));
+      auto [p, ec] = std::from_chars(t[2].data(), t[2].data() + t[2].size(), count);
+      if (ec != std::errc() || p != t[2].data() + t[2].size())
         throw FormatError::atLine(file, line, "element <name> <count>", shown(l));
-      }
-      elements.push_back({std::string(t[1]), count, {}, line});
+      h.elements.push_back({std::string(t[1]), count, {}, line});
     } else if (t[0] == "property") {
-      if (elements.empty())
-        throw FormatError::atLine(file, line, "'element' before 'property'", shown(l));
-      Property p;
-      if (t.size() == 5 && t[1] == "list") {
-        auto ct = scalarFromName(t[2]);
-        auto it = scalarFromName(t[3]);
-        if (!ct || !it || !isInteger(*ct))
-          throw FormatError::atLine(file, line,
-                                    "property list <integer count type> <type> <name>", shown(l));
-        p = {std::string(t[4]), *it, true, *ct};
-      } else if (t.size() == 3) {
-        auto ty = scalarFromName(t[1]);
-        if (!ty) throw FormatError::atLine(file, line, "a PLY scalar type", shown(t[1]));
-        p = {std::string(t[2]), *ty, false, Scalar::UInt8};
-      } else {
-        throw FormatError::atLine(file, line, "property <type> <name>", shown(l));
-      }
-      elements.back().props.push_back(p);
+      if (h.elements.empty()) throw FormatError::atLine(file, line, "'element' before 'property'", shown(l));
+      h.elements.back().props.push_back(parseProperty(t, l, line, file));
     } else if (t[0] == "end_header") {
       ended = true;
     } else {
@@ -263,111 +261,117 @@ Mesh readPly(std::string_view bytes, const std::string& file) {
     }
   }
   if (!enc) throw FormatError::atLine(file, line, "a 'format' line before end_header", "none");
+  h.encoding = *enc;
+  h.body_offset = pos;
+  h.lines = line;
+  return h;
+}
 
-  Mesh mesh;
-  BodyReader body(bytes, pos, *enc, line, file);
-  bool have_vertices = false;
-  std::uint64_t vertex_count = 0;
-  for (const Element& e : elements) {
-    // Every instance takes at least one byte: bounds the count before any allocation.
-    if (e.count > body.remaining())
-      throw FormatError::atLine(file, e.line,
-                                "an element count the " + std::to_string(body.remaining()) +
-                                    " remaining bytes can hold",
-                                std::to_string(e.count));
-    if (e.props.empty() && e.count > 0)
-      throw FormatError::atLine(file, e.line, "at least one property for element " + e.name,
-                                "none");
-    int ix = -1, iy = -1, iz = -1, inx = -1, iny = -1, inz = -1, iface = -1;
+// Which properties of an element the mesh takes: x y z (nx ny nz) of "vertex", the index list of
+// "face"; -1 where absent. Other elements and properties are read and skipped.
+struct ElementRoles {
+  std::array<int, 6> vertex{-1, -1, -1, -1, -1, -1};  // x, y, z, nx, ny, nz
+  int face = -1;
+  bool hasNormals() const { return vertex[3] >= 0 && vertex[4] >= 0 && vertex[5] >= 0; }
+};
+
+ElementRoles rolesOf(const Element& e, const std::string& file) {
+  static const char* const kVertexNames[6] = {"x", "y", "z", "nx", "ny", "nz"};
+  ElementRoles r;
+  for (std::size_t k = 0; k < e.props.size(); ++k) {
+    const Property& p = e.props[k];
+    const int kk = static_cast<int>(k);
+    if (e.name == "vertex" && !p.list)
+      for (int a = 0; a < 6; ++a)
+        if (p.name == kVertexNames[a]) r.vertex[static_cast<std::size_t>(a)] = kk;
+    if (e.name == "face" && p.list && (p.name == "vertex_indices" || p.name == "vertex_index")) {
+      if (!isInteger(p.type)) throw FormatError::atLine(file, e.line, "integer face indices", "floating point");
+      r.face = kk;
+    }
+  }
+  return r;
+}
+
+// Reads every instance of element e into the mesh (vertices and normals of "vertex", triangles
+// fanned from the polygons of "face"). vertex_count: of the vertex element read so far, if any.
+void readElement(BodyReader& body, const Element& e, const ElementRoles& roles, std::optional<std::uint64_t> vertex_count,
+                 Mesh& mesh) {
+  const bool is_vertex = e.name == "vertex";
+  const bool normals = is_vertex && roles.hasNormals();
+  std::vector<std::uint32_t> poly;
+  for (std::uint64_t i = 0; i < e.count; ++i) {
+    body.beginInstance();
+    std::array<double, 6> v{};
     for (std::size_t k = 0; k < e.props.size(); ++k) {
       const Property& p = e.props[k];
       const int kk = static_cast<int>(k);
-      if (e.name == "vertex" && !p.list) {
-        if (p.name == "x") ix = kk;
-        if (p.name == "y") iy = kk;
-        if (p.name == "z") iz = kk;
-        if (p.name == "nx") inx = kk;
-        if (p.name == "ny") iny = kk;
-        if (p.name == "nz") inz = kk;
+      if (!p.list) {
+        const double x = body.read(p.type);
+        for (std::size_t a = 0; a < 6; ++a)
+          if (kk == roles.vertex[a]) v[a] = x;
+        continue;
       }
-      if (e.name == "face" && p.list && (p.name == "vertex_indices" || p.name == "vertex_index")) {
-        if (!isInteger(p.type))
-          throw FormatError::atLine(file, e.line, "integer face indices", "floating point");
-        iface = kk;
+      const double c = body.read(p.count_type);
+      if (kk == roles.face && c < 3) body.fail("a face with at least 3 vertices", numberText(c));
+      if (!body.canHold(c, p.type)) body.fail("a list length the remaining file can hold", numberText(c));
+      const std::size_t count = static_cast<std::size_t>(c);
+      poly.clear();
+      for (std::size_t j = 0; j < count; ++j) {
+        const double x = body.read(p.type);
+        if (kk != roles.face) continue;
+        if (x < 0 || x >= 4294967295.0 || (vertex_count && x >= double(*vertex_count)))
+          body.fail("a vertex index below " + std::to_string(vertex_count.value_or(0)), numberText(x));
+        poly.push_back(static_cast<std::uint32_t>(x));
       }
+      if (kk == roles.face)
+        for (std::size_t j = 1; j + 1 < poly.size(); ++j) mesh.triangles.push_back({poly[0], poly[j], poly[j + 1]});
     }
-    const bool is_vertex = e.name == "vertex";
-    const bool is_face = e.name == "face";
+    body.endInstance();
     if (is_vertex) {
-      if (ix < 0 || iy < 0 || iz < 0)
-        throw FormatError::atLine(file, e.line, "vertex properties x, y and z", "missing");
-      if (have_vertices)
-        throw FormatError::atLine(file, e.line, "one vertex element", "a second one");
-      have_vertices = true;
-      vertex_count = e.count;
-      mesh.positions.reserve(e.count);
-    }
-    const bool normals = is_vertex && inx >= 0 && iny >= 0 && inz >= 0;
-    if (normals) mesh.normals.reserve(e.count);
-    if (is_face && iface < 0)
-      throw FormatError::atLine(file, e.line, "a face list property vertex_indices", "none");
-    std::vector<std::uint32_t> poly;
-    for (std::uint64_t i = 0; i < e.count; ++i) {
-      body.beginInstance();
-      std::array<double, 6> v{};
-      for (std::size_t k = 0; k < e.props.size(); ++k) {
-        const Property& p = e.props[k];
-        const int kk = static_cast<int>(k);
-        if (!p.list) {
-          const double x = body.read(p.type);
-          if (kk == ix) v[0] = x;
-          if (kk == iy) v[1] = x;
-          if (kk == iz) v[2] = x;
-          if (kk == inx) v[3] = x;
-          if (kk == iny) v[4] = x;
-          if (kk == inz) v[5] = x;
-          continue;
-        }
-        const double c = body.read(p.count_type);
-        if (kk == iface && c < 3) body.fail("a face with at least 3 vertices", numberText(c));
-        if (!body.canHold(c, p.type))
-          body.fail("a list length the remaining file can hold", numberText(c));
-        const std::size_t count = static_cast<std::size_t>(c);
-        poly.clear();
-        for (std::size_t j = 0; j < count; ++j) {
-          const double x = body.read(p.type);
-          if (kk != iface) continue;
-          if (x < 0 || x >= 4294967295.0 || (have_vertices && x >= double(vertex_count)))
-            body.fail("a vertex index below " + std::to_string(vertex_count),
-                      numberText(x));
-          poly.push_back(static_cast<std::uint32_t>(x));
-        }
-        if (kk == iface)
-          for (std::size_t j = 1; j + 1 < poly.size(); ++j)
-            mesh.triangles.push_back({poly[0], poly[j], poly[j + 1]});
-      }
-      body.endInstance();
-      if (is_vertex) {
-        for (int a = 0; a < 6; ++a)
-          if ((a < 3 || normals) && (!std::isfinite(v[a]) || std::abs(v[a]) > 3.0e38))
-            body.fail("finite vertex coordinates", "a non-finite value");
-        mesh.positions.push_back(
-            {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])});
-        if (normals)
-          mesh.normals.push_back(
-              {static_cast<float>(v[3]), static_cast<float>(v[4]), static_cast<float>(v[5])});
-      }
+      for (std::size_t a = 0; a < 6; ++a)
+        if ((a < 3 || normals) && (!std::isfinite(v[a]) || std::abs(v[a]) > 3.0e38))
+          body.fail("finite vertex coordinates", "a non-finite value");
+      mesh.positions.push_back({static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])});
+      if (normals) mesh.normals.push_back({static_cast<float>(v[3]), static_cast<float>(v[4]), static_cast<float>(v[5])});
     }
   }
-  if (!have_vertices) throw FormatError::inFile(file, "a vertex element", "none");
+}
+
+}  // namespace
+
+Mesh readPly(std::string_view bytes, const std::string& file) {
+  const PlyHeader header = readHeader(bytes, file);
+  Mesh mesh;
+  BodyReader body(bytes, header.body_offset, header.encoding, header.lines, file);
+  std::optional<std::uint64_t> vertex_count;  // set once the vertex element is known
+  for (const Element& e : header.elements) {
+    // Every instance takes at least one byte: bounds the count before any allocation.
+    if (e.count > body.remaining())
+      throw FormatError::atLine(file, e.line,
+                                "an element count the " + std::to_string(body.remaining()) + " remaining bytes can hold",
+                                std::to_string(e.count));
+    if (e.props.empty() && e.count > 0)
+      throw FormatError::atLine(file, e.line, "at least one property for element " + e.name, "none");
+    const ElementRoles roles = rolesOf(e, file);
+    if (e.name == "vertex") {
+      if (roles.vertex[0] < 0 || roles.vertex[1] < 0 || roles.vertex[2] < 0)
+        throw FormatError::atLine(file, e.line, "vertex properties x, y and z", "missing");
+      if (vertex_count) throw FormatError::atLine(file, e.line, "one vertex element", "a second one");
+      vertex_count = e.count;
+      mesh.positions.reserve(e.count);
+      if (roles.hasNormals()) mesh.normals.reserve(e.count);
+    }
+    if (e.name == "face" && roles.face < 0)
+      throw FormatError::atLine(file, e.line, "a face list property vertex_indices", "none");
+    readElement(body, e, roles, vertex_count, mesh);
+  }
+  if (!vertex_count) throw FormatError::inFile(file, "a vertex element", "none");
+  // Faces declared before the vertices were read without a bound: check them now.
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
     for (std::uint32_t i : mesh.triangles[t])
       if (i >= mesh.positions.size())
-        throw FormatError::inFile(file,
-                                  "face vertex indices below " +
-                                      std::to_string(mesh.positions.size()),
-                                  "index " + std::to_string(i) + " in triangle " +
-                                      std::to_string(t));
+        throw FormatError::inFile(file, "face vertex indices below " + std::to_string(mesh.positions.size()),
+                                  "index " + std::to_string(i) + " in triangle " + std::to_string(t));
   return mesh;
 }
 

@@ -1,6 +1,7 @@
 #include "protocol/messages/client_message.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 namespace emalive::protocol {
@@ -48,7 +49,12 @@ SubscribeRequest parseSubscribe(const json& msg) {
   }
   if (const json* rate = field(msg, "rate"); rate && !rate->is_null()) {
     const double hz = finiteNumber(*rate, "subscribe: 'rate'");
-    if (!(hz > 0.0 && hz <= 10000.0)) bad("subscribe: 'rate' must be in (0, 10000] Hz");
+    if (!(hz >= kMinSubscribeRateHz && hz <= kMaxSubscribeRateHz)) {
+      char buf[128];
+      std::snprintf(buf, sizeof buf, "subscribe: 'rate' must be between %g and %g Hz (got %g)", kMinSubscribeRateHz,
+                    kMaxSubscribeRateHz, hz);
+      bad(buf);
+    }
     r.rate_hz = hz;
   }
   if (const json* e = field(msg, "mesh_encoding")) {

@@ -19,10 +19,15 @@ const char* toString(ErrorCode code);
 
 enum class StreamFormat { Binary, Json };
 
+// The range of a subscribe "rate" (docs/protocol.md). Below 0.1 Hz the decimation factor of a
+// 400 Hz source would pass 4000 and "1e-300" would overflow it.
+inline constexpr double kMinSubscribeRateHz = 0.1;
+inline constexpr double kMaxSubscribeRateHz = 10000.0;
+
 struct SubscribeRequest {
   bool coils = false, bvh = false, mesh = false, status = false, palate = false;
   StreamFormat format = StreamFormat::Binary;
-  std::optional<double> rate_hz;  // > 0 and ≤ 10000 when present
+  std::optional<double> rate_hz;  // kMinSubscribeRateHz..kMaxSubscribeRateHz when present
   MeshEncoding mesh_encoding = MeshEncoding::Float32;
 };
 

@@ -13,8 +13,6 @@ namespace {
 constexpr int kTimeSentWidth = 20;  // "%20.6f": any non-negative time below 1e13 s
 constexpr std::size_t kCoilRecordBytes = 32;
 
-bool hasPose(CoilStatus s) { return s == CoilStatus::Ok || s == CoilStatus::Recovered; }
-
 void appendVec3(std::string& out, const std::array<float, 3>& v) {
   out += '[';
   for (int i = 0; i < 3; ++i) {

@@ -10,6 +10,8 @@ namespace emalive::protocol {
 
 // Per-sensor solver outcome, in the wire order of the binary status byte.
 enum class CoilStatus : std::uint8_t { Ok = 0, Recovered = 1, Failed = 2, Missing = 3 };
+// Ok and Recovered coils carry a position and axis; Failed and Missing ones carry NaN.
+constexpr bool hasPose(CoilStatus s) { return s == CoilStatus::Ok || s == CoilStatus::Recovered; }
 
 // "ok", "recovered", "failed", "missing".
 const char* toString(CoilStatus status);

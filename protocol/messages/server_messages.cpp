@@ -22,7 +22,7 @@ json makeHello(const SessionInfo& s) {
                 {"sensors", sensors},
                 {"reference_sensors", s.reference_sensors},
                 {"streams", streams},
-                {"control", {{"token_required", s.control_token_required}}}};
+                {"control", {{"token_required", s.control_token_required}, {"enabled", s.commands_enabled}}}};
   if (s.rig)
     hello["rig"] = {{"name", s.rig->name},
                     {"mesh", "/api/mesh"},
@@ -37,6 +37,31 @@ json makeHello(const SessionInfo& s) {
   return hello;
 }
 
+namespace {
+
+json deviceJson(const DeviceStatusInfo& d) {
+  json j = {{"model", d.model},
+            {"layout", d.layout},
+            {"frames", d.frames},
+            {"sensors", d.sensors},
+            {"transmitters", d.transmitters},
+            {"nominal_rate_hz", d.nominal_rate_hz},
+            {"measured_rate_hz", d.measured_rate_hz},
+            {"labels", d.labels},
+            {"peer", d.peer}};
+  if (d.has_sweep) j["sweep"] = {{"recording", d.sweep_recording}, {"number", d.sweep_number}};
+  else j["sweep"] = nullptr;
+  return j;
+}
+
+json stagesJson(const std::vector<StageStatusInfo>& stages) {
+  json a = json::array();
+  for (const auto& st : stages) a.push_back({{"stage", st.stage}, {"p50", st.p50_ms}, {"p99", st.p99_ms}, {"frames", st.frames}});
+  return a;
+}
+
+}  // namespace
+
 json makeStatus(const StatusInfo& s) {
   json status = {
       {"type", "status"},
@@ -50,7 +75,13 @@ json makeStatus(const StatusInfo& s) {
           {"gaps", s.source.gaps},
           {"crc_errors", s.source.crc_errors},
           {"resyncs", s.source.resyncs},
-          {"reconnects", s.source.reconnects}}}}},
+          {"reconnects", s.source.reconnects},
+          {"missing_frames", s.source.missing_frames},
+          {"repeats", s.source.repeats},
+          {"decode_errors", s.source.decode_errors},
+          {"stalls", s.source.stalls},
+          {"counter_resets", s.source.counter_resets}}},
+        {"device", deviceJson(s.source.device)}}},
       {"pipeline",
        {{"frames", s.pipeline.frames},
         {"queue_drops", s.pipeline.queue_drops},
@@ -59,7 +90,12 @@ json makeStatus(const StatusInfo& s) {
        {{"processing_p50", s.latency.processing_p50_ms},
         {"processing_p99", s.latency.processing_p99_ms},
         {"send_p50", s.latency.send_p50_ms},
-        {"send_p99", s.latency.send_p99_ms}}},
+        {"send_p99", s.latency.send_p99_ms},
+        {"queue_p50", s.latency.queue_p50_ms},
+        {"queue_p99", s.latency.queue_p99_ms},
+        {"total_p50", s.latency.total_p50_ms},
+        {"total_p99", s.latency.total_p99_ms},
+        {"stages", stagesJson(s.latency.stages)}}},
       {"recording",
        {{"active", s.recording.active},
         {"dir", s.recording.dir},

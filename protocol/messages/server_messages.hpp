@@ -43,6 +43,7 @@ struct SessionInfo {
   std::vector<std::string> reference_sensors;
   std::optional<RigInfo> rig;
   bool control_token_required = false;
+  bool commands_enabled = true;  // false: a viewer token without a control token (docs/security.md)
   std::optional<ReplayInfo> replay;
   bool live_palate = false;  // the `palate` stream is offered
 };
@@ -50,15 +51,35 @@ struct SessionInfo {
 // The hello object (also served as /api/session).
 nlohmann::json makeHello(const SessionInfo& session);
 
+// The status's source.device object: what the source knows of its device.
+struct DeviceStatusInfo {
+  std::string model, layout, frames;
+  int sensors = 0, transmitters = 0;
+  double nominal_rate_hz = 0, measured_rate_hz = 0;
+  bool has_sweep = false, sweep_recording = false;
+  std::uint32_t sweep_number = 0;
+  std::vector<std::string> labels;
+  std::string peer;
+};
 struct SourceStatusInfo {
   std::string state, reason, kind;
   std::uint64_t frames = 0, gaps = 0, crc_errors = 0, resyncs = 0, reconnects = 0;
+  std::uint64_t missing_frames = 0, repeats = 0, decode_errors = 0, stalls = 0, counter_resets = 0;
+  DeviceStatusInfo device;
 };
 struct PipelineStatusInfo {
   std::uint64_t frames = 0, queue_drops = 0, solver_failures = 0;
 };
+struct StageStatusInfo {
+  std::string stage;
+  double p50_ms = 0, p99_ms = 0;
+  std::uint64_t frames = 0;  // frames the stage ran on
+};
 struct LatencyStatusInfo {
   double processing_p50_ms = 0, processing_p99_ms = 0, send_p50_ms = 0, send_p99_ms = 0;
+  double queue_p50_ms = 0, queue_p99_ms = 0;  // device frame in -> processing starts
+  double total_p50_ms = 0, total_p99_ms = 0;  // device frame in -> handed to a client's socket
+  std::vector<StageStatusInfo> stages;  // in processing order
 };
 struct RecordingStatusInfo {
   bool active = false;

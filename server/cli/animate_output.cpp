@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 
+#include <cstdio>
 #include <filesystem>
 
 #include "protocol/anim/glb_writer.hpp"
@@ -17,7 +18,7 @@ namespace rig = core::rig;
 constexpr double kMetresPerMm = 1e-3;
 
 // Head frame (x anterior, y left, z up) -> glTF (x left, y up, z front).
-std::array<float, 3> toGltf(float x, float y, float z, double scale) {
+std::array<float, 3> toGltf(double x, double y, double z, double scale) {
   return {static_cast<float>(y * scale), static_cast<float>(z * scale), static_cast<float>(x * scale)};
 }
 
@@ -27,7 +28,9 @@ Eigen::Matrix3d headToGltf() {
   return p;
 }
 
-void toGltfVectors(const Eigen::Matrix3Xf& m, double scale, std::vector<std::array<float, 3>>& out) {
+// m: 3 × N, float (rig output) or double (the morph basis, scaled before rounding to float).
+template <typename Matrix>
+void toGltfVectors(const Matrix& m, double scale, std::vector<std::array<float, 3>>& out) {
   out.resize(static_cast<std::size_t>(m.cols()));
   for (Eigen::Index i = 0; i < m.cols(); ++i) out[static_cast<std::size_t>(i)] = toGltf(m(0, i), m(1, i), m(2, i), scale);
 }
@@ -57,28 +60,67 @@ protocol::GlbPose glbPose(const Eigen::Isometry3d& T_head_mandible) {
 
 }  // namespace
 
-std::uint64_t writeAnimationGlb(AnimateRig& r, const std::string& path, ProgressBar* bar) {
+GlbOutputSummary writeAnimationGlb(AnimateRig& r, const std::string& path, const core::anim::MorphBasisOptions& options,
+                                   ProgressBar* bar) {
   const std::size_t n = r.frameCount();
   protocol::GlbAnimation anim;
   anim.generator = std::string("emalive ") + EMALIVE_VERSION;
   for (std::size_t f = 0; f < n; ++f) anim.times_s.push_back(r.frameTime(f));
-  anim.morph_base = glbMesh("tongue", r.tongueAtBind());
-  if (r.maxilla().vertexCount() > 0) anim.rigid.push_back({glbMesh("maxilla", r.maxilla()), {}});
-  if (r.mandible().vertexCount() > 0) {
-    protocol::GlbRigidNode jaw{glbMesh("mandible", r.mandible()), {}};
-    for (std::size_t f = 0; f < n; ++f) jaw.poses.push_back(glbPose(r.evaluate(f).T_head_mandible));
-    anim.rigid.push_back(std::move(jaw));
-  }
-  // The writer asks for every frame twice (bounds, then bytes): 2n rig evaluations.
+  const rig::TriMesh& bind = r.tongueAtBind();
+  anim.morph_base = glbMesh("tongue", bind);
+  const Eigen::Matrix3Xd bind_pos = bind.positions_mm.cast<double>();
+  const Eigen::Matrix3Xd bind_nrm =
+      (bind.normals.cols() == bind.positions_mm.cols() ? bind.normals : rig::vertexNormals(bind.positions_mm, bind.triangles))
+          .cast<double>();
+  const bool jaw = r.mandible().vertexCount() > 0;
+  std::vector<protocol::GlbPose> jaw_poses;
+
+  // The basis streams the frames (3 rig evaluations each, more with power iterations); the
+  // mandible poses are taken on the first pass.
   std::uint64_t calls = 0;
-  return protocol::writeAnimatedGlb(path, anim,
-                                    [&](std::size_t f, std::vector<std::array<float, 3>>& pos,
-                                        std::vector<std::array<float, 3>>& nrm) {
-                                      const rig::RigFrame& frame = r.evaluate(f);
-                                      toGltfVectors(frame.tongue_pos_mm, kMetresPerMm, pos);
-                                      toGltfVectors(frame.tongue_normals, 1.0, nrm);
-                                      if (bar) bar->update(++calls);
-                                    });
+  const core::anim::MorphBasis basis = core::anim::fitMorphBasis(
+      n, static_cast<std::size_t>(bind.vertexCount()),
+      [&](std::size_t f, Eigen::Matrix3Xd& dp, Eigen::Matrix3Xd& dn) {
+        const rig::RigFrame& frame = r.evaluate(f);
+        dp = frame.tongue_pos_mm.cast<double>() - bind_pos;
+        dn = frame.tongue_normals.cast<double>() - bind_nrm;
+        if (jaw && jaw_poses.size() == f) jaw_poses.push_back(glbPose(frame.T_head_mandible));
+        if (bar) bar->update(++calls);
+      },
+      options);
+
+  // Targets in glTF axes: positions in metres, normals unitless. Target 0 is the mean offset.
+  auto target = [](std::string name, const Eigen::Matrix3Xd& p, const Eigen::Matrix3Xd& q) {
+    protocol::GlbMorphTarget t;
+    t.name = std::move(name);
+    toGltfVectors(p, kMetresPerMm, t.positions);
+    toGltfVectors(q, 1.0, t.normals);
+    return t;
+  };
+  anim.morph_targets.push_back(target("mean", basis.mean_positions, basis.mean_normals));
+  const int K = basis.components();
+  for (int k = 0; k < K; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "pc_%03d", k);
+    anim.morph_targets.push_back(target(name, basis.positions[static_cast<std::size_t>(k)],
+                                        basis.normals[static_cast<std::size_t>(k)]));
+  }
+  anim.morph_weights.reserve(n * static_cast<std::size_t>(K + 1));
+  for (std::size_t f = 0; f < n; ++f) {
+    anim.morph_weights.push_back(1.0f);
+    for (int k = 0; k < K; ++k) anim.morph_weights.push_back(static_cast<float>(basis.weights(Eigen::Index(f), k)));
+  }
+  anim.morph_extras = {{"components", K}, {"max_error_mm", basis.max_error}, {"error_bound_mm", options.max_error}};
+
+  if (r.maxilla().vertexCount() > 0) anim.rigid.push_back({glbMesh("maxilla", r.maxilla()), {}});
+  if (jaw) anim.rigid.push_back({glbMesh("mandible", r.mandible()), std::move(jaw_poses)});
+  GlbOutputSummary s;
+  s.bytes = protocol::writeAnimatedGlb(path, anim);
+  s.components = K;
+  s.max_error_mm = basis.max_error;
+  s.meets_bound = basis.meets_bound;
+  s.passes = basis.passes;
+  return s;
 }
 
 std::uint64_t writeAnimationSequence(AnimateRig& r, const std::string& dir, protocol::SequenceFormat format,

@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "server/cli/cli_support.hpp"
+#include "server/daemon/data_folders.hpp"
 #include "server/core/rig/assets/demo_assets.hpp"
 #include "server/core/rig/bind_pose.hpp"
 #include "server/core/rig/io/rig_file.hpp"
@@ -22,10 +23,8 @@ struct AnimateRig::Loaded {
 
 namespace {
 
-// config/rigs/mngu0.json beside config/layouts (the source tree's config folder).
-std::filesystem::path defaultRigPath() {
-  return std::filesystem::path(core::layoutSourceDir()).parent_path() / "rigs" / "mngu0.json";
-}
+// rigs/mngu0.json in the config folder (server/daemon/data_folders.hpp).
+std::filesystem::path defaultRigPath() { return server::configFolder() / "rigs" / "mngu0.json"; }
 
 }  // namespace
 

@@ -108,7 +108,7 @@ SessionCoils loadSessionCoils(const std::string& in_path, const std::vector<std:
   std::optional<core::HeadTracker> tracker;
   if (options.head_correct) {
     if (!options.head_frame.empty()) {
-      tracker.emplace(core::headFrameFromJson(readTextFile(options.head_frame), options.head_frame));
+      tracker.emplace(core::headFrameFromJson(protocol::readWholeFile(options.head_frame), options.head_frame));
     } else {
       std::string why = "the file has no samples";
       for (const auto& sample : poses)

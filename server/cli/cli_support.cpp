@@ -6,15 +6,28 @@
 
 #include "protocol/format_error.hpp"
 #include "server/cli/commands.hpp"
+#include "server/log/log.hpp"
 
 namespace emalive::cli {
 
-void addReservedCommand(CLI::App& app, const char* name, const char* description) {
-  CLI::App* sub = app.add_subcommand(name, std::string(description) + " (not available yet)");
-  sub->allow_extras();
-  std::string n = name;
-  sub->callback([n] { throw UsageError("'emalive " + n + "' is reserved and not implemented yet"); });
+namespace {
+
+// --log-level on every command (and before one): our messages and WebSocket++'s go through one
+// logger (server/log/log.hpp). Applied while parsing, before the command runs.
+void addLogLevelOption(CLI::App& app) {
+  app.add_option_function<std::string>(
+         "--log-level",
+         [](const std::string& name) {
+           const auto level = logging::parseLevel(name);
+           if (!level) throw UsageError("--log-level must be trace, debug, info, warn, error or off (got '" + name + "')");
+           logging::setLevel(*level);
+         },
+         "messages at this level and above on stderr: trace, debug, info (default), warn, error, off "
+         "(also $EMALIVE_LOG_LEVEL)")
+      ->type_name("LEVEL");
 }
+
+}  // namespace
 
 int runCli(int argc, char** argv) {
   CLI::App app{"emalive: real-time AG500 articulography for speech (formats, solver, rig, streaming)",
@@ -34,6 +47,8 @@ int runCli(int argc, char** argv) {
   addServeCommand(app);
   addAnimateCommand(app);
   addRegisterCommand(app);
+  addLogLevelOption(app);
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) addLogLevelOption(*sub);
 
   try {
     app.parse(argc, argv);

@@ -27,6 +27,7 @@ struct AnimateArgs {
   std::string in, out, rig;
   SessionOptions session;
   AnimateRigOptions render;
+  core::anim::MorphBasisOptions basis;
   bool no_head_correction = false;
   bool obj = false;
 };
@@ -67,11 +68,15 @@ void runAnimate(AnimateArgs a) {
   rig.prepare(std::move(coils), a.render);
 
   std::uint64_t bytes = 0;
+  GlbOutputSummary basis;
   {
-    ProgressBar bar("animate: write", glb ? 2 * rig.frameCount() : rig.frameCount());
-    bytes = glb ? writeAnimationGlb(rig, a.out, &bar)
-                : writeAnimationSequence(rig, a.out, a.obj ? protocol::SequenceFormat::Obj : protocol::SequenceFormat::Ply,
-                                         &bar);
+    ProgressBar bar("animate: write", glb ? 3 * rig.frameCount() : rig.frameCount());
+    if (glb) {
+      basis = writeAnimationGlb(rig, a.out, a.basis, &bar);
+      bytes = basis.bytes;
+    } else {
+      bytes = writeAnimationSequence(rig, a.out, a.obj ? protocol::SequenceFormat::Obj : protocol::SequenceFormat::Ply, &bar);
+    }
     bar.finish();
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -82,6 +87,14 @@ void runAnimate(AnimateArgs a) {
             << (head ? "head-corrected" + (unfitted ? " (" + std::to_string(unfitted) + " samples without a head fit hold)" : std::string())
                      : std::string("not head-corrected"))
             << "; " << rig.jawNote() << "\n";
+  if (glb) {
+    std::cerr << "  morph basis: mean + " << basis.components << " components, worst vertex error " << basis.max_error_mm
+              << " mm (bound " << a.basis.max_error << " mm), " << basis.passes << " passes over the frames\n";
+    // Never silently worse than asked: the file is written, but the user is told.
+    if (!basis.meets_bound)
+      std::cerr << "emalive animate: warning: " << a.basis.max_components << " components (--max-components) leave a worst vertex error of "
+                << basis.max_error_mm << " mm, above --max-error-mm " << a.basis.max_error << "\n";
+  }
 }
 
 }  // namespace
@@ -93,7 +106,7 @@ void addAnimateCommand(CLI::App& app) {
       "Positions are head-corrected like 'solve --head-corrected' (--layout, --head-frame), the rig\n"
       "is bound to the median of --bind-samples samples from --bind-from, the jaw hinge is fitted\n"
       "from the session's jaw path. OUT.glb: one animated glTF 2.0 binary (metres; tongue morph\n"
-      "targets, one per frame; mandible and maxilla nodes). OUTDIR/: tongue_NNNNNN.ply (or .obj\n"
+      "targets: the mean and a PCA basis within --max-error-mm; mandible and maxilla nodes). OUTDIR/: tongue_NNNNNN.ply (or .obj\n"
       "with --obj) per frame, maxilla/mandible at rest, frames.csv (time stamps, jaw transform).\n"
       "Rig sensors map to session sensors by name; --map T1=TT,T2=TD,T3=TB,jaw=- renames them\n"
       "(- holds a rig sensor at its bind position). See docs/animate.md.");
@@ -120,6 +133,13 @@ void addAnimateCommand(CLI::App& app) {
   sub->add_flag("--no-hinge-fit", [a](std::int64_t n) { a->render.fit_hinge = n == 0; },
                 "use the rig file's jaw hinge instead of fitting one to the session's jaw path");
   sub->add_flag("--obj", a->obj, "OUTDIR/: write OBJ files instead of binary PLY");
+  sub->add_option("--max-error-mm", a->basis.max_error,
+                  "OUT.glb: worst tongue vertex error the morph basis may leave (mm, any frame)")
+      ->default_val(0.05)
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--max-components", a->basis.max_components, "OUT.glb: cap on the morph basis's components")
+      ->default_val(128)
+      ->check(CLI::Range(1, 1024));
   sub->callback([a] {
     if (a->no_head_correction && !a->session.head_frame.empty())
       throw UsageError("--head-frame and --no-head-correction exclude each other");

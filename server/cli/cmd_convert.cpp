@@ -4,6 +4,7 @@
 #include <iostream>
 #include <memory>
 
+#include "protocol/formats/sweep_header.hpp"
 #include "server/cli/cli_support.hpp"
 #include "server/cli/commands.hpp"
 #include "server/cli/convert_formats.hpp"
@@ -30,7 +31,7 @@ void addConvertCommand(CLI::App& app) {
   sub->add_option("--from", args->from, "input format (default: by magic, then extension)");
   sub->add_option("--to", args->to, "output format (default: by extension)");
   sub->add_option("--rate", args->rate_hz, "sampling rate in Hz for inputs that store none (.txt: 250, AG500: 200)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(protocol::kMinSampleRateHz, protocol::kMaxSampleRateHz));
   sub->add_option("--channels", args->channels, "channels to keep, 1-based, e.g. 1-8 or 1,3,5");
   sub->add_option("--names", args->names, "sensor names of the output channels, e.g. TT,TB,TD (EST, BVH)");
   sub->add_option("--decimals", args->decimals, "digits after the point in .txt output (Carstens: 2)")

@@ -5,6 +5,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "protocol/formats/sweep_header.hpp"
 #include "server/cli/cli_support.hpp"
 #include "server/cli/commands.hpp"
 #include "server/cli/convert_info.hpp"
@@ -26,7 +27,8 @@ void addInfoCommand(CLI::App& app) {
   sub->add_option("FILE", args->file, "file to describe")->required();
   sub->add_flag("--json", args->json, "print a JSON object");
   sub->add_option("--from", args->from, "format (default: by magic, then extension)");
-  sub->add_option("--rate", args->rate_hz, "rate in Hz for files that store none")->check(CLI::PositiveNumber);
+  sub->add_option("--rate", args->rate_hz, "rate in Hz for files that store none")
+      ->check(CLI::Range(protocol::kMinSampleRateHz, protocol::kMaxSampleRateHz));
   sub->add_flag("--allow-nan", args->allow_nan, "accept NaN/Inf amplitudes when counting samples");
   sub->callback([args] {
     FileInfo info = describeFile(args->file, args->from, args->rate_hz, args->allow_nan);

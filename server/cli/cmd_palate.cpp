@@ -29,7 +29,7 @@ void run(const PalateArgs& a) {
   std::optional<core::HeadTracker> tracker;
   core::SensorLayout layout;
   if (!a.head_frame.empty()) {
-    core::HeadFrame f = core::headFrameFromJson(readTextFile(a.head_frame), a.head_frame);
+    core::HeadFrame f = core::headFrameFromJson(protocol::readWholeFile(a.head_frame), a.head_frame);
     for (const auto& r : f.references)
       if (r.channel >= reader.channels())
         throw UsageError(a.head_frame + ": reference channel " + std::to_string(r.channel + 1) + " is not in " + a.sweep);

@@ -20,6 +20,7 @@
 #include "server/core/register/palate_registration.hpp"
 #include "server/core/sim/sensor_layout_json.hpp"
 #include "server/core/solve/palate_json.hpp"
+#include "protocol/math_constants.hpp"
 
 namespace emalive::cli {
 
@@ -82,7 +83,7 @@ std::optional<Vector3d> vec3Option(const std::vector<double>& v, const char* nam
 std::string describe(const Isometry3d& T) {
   const Eigen::AngleAxisd aa(T.linear());
   const Vector3d t = T.translation();
-  return "rotation " + fmt(aa.angle() * 180.0 / M_PI) + " deg about (" + fmt(aa.axis().x()) + ", " +
+  return "rotation " + fmt(aa.angle() * kDegPerRad) + " deg about (" + fmt(aa.axis().x()) + ", " +
          fmt(aa.axis().y()) + ", " + fmt(aa.axis().z()) + "), translation (" + fmt(t.x()) + ", " + fmt(t.y()) +
          ", " + fmt(t.z()) + ") mm";
 }
@@ -103,7 +104,7 @@ void run(RegisterArgs a) {
   if (isPalateJson(a.palate)) {
     core::PalateFile pf;
     try {
-      pf = core::palateFromJson(readTextFile(a.palate), a.palate);
+      pf = core::palateFromJson(protocol::readWholeFile(a.palate), a.palate);
     } catch (const core::LayoutError& e) {
       throw DataError(e.what());
     }

@@ -18,7 +18,8 @@ namespace emalive::cli {
 namespace {
 
 struct ServeArgs {
-  std::string config, source, bind, record;
+  std::string config, source, layout, rig, bind, record;
+  bool rig_given = false;
   int port = -1;
   std::string web_root;
 };
@@ -26,6 +27,8 @@ struct ServeArgs {
 server::DaemonConfig buildConfig(const ServeArgs& a) {
   server::DaemonConfig c = a.config.empty() ? server::DaemonConfig{} : server::loadDaemonConfig(a.config);
   if (!a.source.empty()) c.source = a.source;
+  if (!a.layout.empty()) c.layout = a.layout;
+  if (a.rig_given) c.rig = a.rig == "none" ? "" : a.rig;
   if (!a.bind.empty()) c.bind = a.bind;
   if (a.port >= 0) c.port = static_cast<std::uint16_t>(a.port);
   if (!a.web_root.empty()) c.web_root = a.web_root;
@@ -56,9 +59,13 @@ void runServe(const ServeArgs& args) {
   daemon.start();
   std::string host = config.bind;
   if (host.find(':') != std::string::npos) host = "[" + host + "]";
-  std::printf("emalive serve: source %s, %s coordinates\nemalive serve: listening on http://%s:%u/\n",
-              config.source.c_str(), config.coordinates.c_str(), host.c_str(), unsigned(daemon.port()));
+  std::printf("emalive serve: source %s, layout %s, %s coordinates\nemalive serve: listening on http://%s:%u/\n",
+              config.source.c_str(), config.layout.c_str(), config.coordinates.c_str(), host.c_str(),
+              unsigned(daemon.port()));
   if (daemon.config().recording_start) std::printf("emalive serve: recording into %s\n", config.recording_dir.c_str());
+  if (!config.viewer_token.empty() && config.control_token.empty())
+    std::printf("emalive serve: commands (pause, seek, speed, record_start, ...) are disabled: "
+                "security.viewer_token is set without security.control_token\n");
   std::fflush(stdout);
 
   int sig = 0;
@@ -80,7 +87,15 @@ void addServeCommand(CLI::App& app) {
       "run the live daemon: source -> solver -> head frame -> WebSocket/HTTP streaming (docs/protocol.md). "
       "Without arguments: a simulated session, viewer on http://127.0.0.1:8080/");
   sub->add_option("--config", args->config, "JSON configuration (config/default.json documents every key)");
-  sub->add_option("--source", args->source, "source URI: replay:FILE.amp, replay:builtin (default, the demo session), serial:/dev/ttyUSB0, usb:VID:PID, synth:");
+  sub->add_option("--source", args->source,
+                  "source URI: cs5:HOST[:PORT] (Carstens AG500/AG501), rtc3d:HOST[:PORT] (NDI Wave), replay:FILE.amp|.pos, "
+                  "replay:builtin (default, the demo session), serial:/dev/ttyUSB0, usb:VID:PID, synth:");
+  sub->add_option("--layout", args->layout,
+                  "sensor layout: a name in config/layouts (mngu0, ag501-12, ag501-16, ag501-24, wave-8, wave-16, ...) "
+                  "or a layout file (docs/layouts.md)");
+  sub->add_option("--rig", args->rig,
+                  "rig: demo (the built-in default), a rig file (config/rigs/*.json, docs/rig-file.md) or none")
+      ->each([args](const std::string&) { args->rig_given = true; });
   sub->add_option("--port", args->port, "TCP port (0: any free port)")->check(CLI::Range(0, 65535));
   sub->add_option("--bind", args->bind, "listen address (default 127.0.0.1; others need a viewer token)");
   sub->add_option("--record", args->record, "record the source into this folder from the start");

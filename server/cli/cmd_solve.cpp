@@ -6,6 +6,8 @@
 // set of channels (channel c on thread c mod N) through its own tracker, so every channel sees
 // its samples in order and the output is byte-identical for any thread count.
 #include <CLI/CLI.hpp>
+#include <cstdint>
+#include <limits>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -18,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "protocol/formats/sweep_header.hpp"
 #include "protocol/calibration/tapad_ini.hpp"
 #include "protocol/format_error.hpp"
 #include "protocol/formats/amp_stream.hpp"
@@ -29,6 +32,7 @@
 #include "server/cli/progress_bar.hpp"
 #include "server/core/model/orientation.hpp"
 #include "server/core/solve/frame_solver.hpp"
+#include "protocol/read_file.hpp"
 
 namespace emalive::cli {
 
@@ -90,6 +94,8 @@ void applySolverOptions(const nlohmann::json& j, core::SolverOptions& o, const s
       {"ambiguity_window", nullptr, &o.ambiguity_window, nullptr},
       {"max_gap_samples", nullptr, &o.max_gap_samples, nullptr},
       {"periodic_check_interval", nullptr, &o.periodic_check_interval, nullptr},
+      {"search_backoff_after", nullptr, &o.search_backoff_after, nullptr},
+      {"search_backoff_max_interval", nullptr, &o.search_backoff_max_interval, nullptr},
       {"noise_digits", &o.noise_digits, nullptr, nullptr},
       {"max_position_sigma_mm", &o.max_position_sigma_mm, nullptr, nullptr},
       {"check_position_sigma_mm", &o.check_position_sigma_mm, nullptr, nullptr},
@@ -112,8 +118,11 @@ void applySolverOptions(const nlohmann::json& j, core::SolverOptions& o, const s
       if (!it.value().is_boolean()) throw FormatError::inFile(file, "true or false", where);
       *f->b = it.value().get<bool>();
     } else if (f->i) {
-      if (!it.value().is_number_integer()) throw FormatError::inFile(file, "an integer", where);
-      *f->i = it.value().get<int>();
+      // In int range before the narrowing (2^32 + 1 must not wrap to 1).
+      if (!it.value().is_number_integer() || it.value().get<std::int64_t>() < std::numeric_limits<int>::min() ||
+          it.value().get<std::int64_t>() > std::numeric_limits<int>::max())
+        throw FormatError::inFile(file, "an integer", where);
+      *f->i = static_cast<int>(it.value().get<std::int64_t>());
     } else {
       if (!it.value().is_number()) throw FormatError::inFile(file, "a number", where);
       *f->d = it.value().get<double>();
@@ -124,13 +133,10 @@ void applySolverOptions(const nlohmann::json& j, core::SolverOptions& o, const s
 SolveConfig readConfig(const std::string& path) {
   SolveConfig cfg;
   if (path.empty()) return cfg;
-  std::ifstream in(path);
-  if (!in) throw FormatError::inFile(path, "a readable JSON file", "cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
+  const std::string text = protocol::readWholeFile(path, "a readable JSON file");
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(ss.str());
+    j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw FormatError::atOffset(path, e.byte, "valid JSON", e.what());
   } catch (const nlohmann::json::exception& e) {  // out_of_range: a number too large for a double
@@ -165,8 +171,9 @@ SolveConfig readConfig(const std::string& path) {
       for (const auto& e : v) {
         if (!e.is_object() || !e.contains("channel") || !e["channel"].is_number_integer())
           throw FormatError::inFile(path, "a calibration entry {\"channel\": 1..12, \"ini\" or \"factors\"}", e.dump());
-        const int c = e["channel"].get<int>();
-        if (c < 1 || c > core::kAg500Channels) throw FormatError::inFile(path, "\"channel\" in 1..12", e.dump());
+        const std::int64_t c64 = e["channel"].get<std::int64_t>();
+        if (c64 < 1 || c64 > core::kAg500Channels) throw FormatError::inFile(path, "\"channel\" in 1..12", e.dump());
+        const int c = static_cast<int>(c64);
         protocol::TapadCalibration cal;
         if (e.contains("ini")) {
           if (!e["ini"].is_string()) throw FormatError::inFile(path, "\"ini\": a file name", e.dump());
@@ -308,7 +315,7 @@ void addSolveCommand(CLI::App& app) {
   sub->add_option("--threads", args->threads, "worker threads (channels are split across them)")
       ->check(CLI::Range(1, 64));
   sub->add_option("--rate", args->rate_hz, "sampling rate in Hz (AG500 .amp stores none; default 200)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(protocol::kMinSampleRateHz, protocol::kMaxSampleRateHz));
   sub->add_option("--head-corrected", args->head_out, "also write head-corrected positions to this .pos");
   sub->add_option("--layout", args->layout,
                   "sensor layout NAME|FILE.json naming the reference coils (default: layout.json beside IN, else mngu0)");

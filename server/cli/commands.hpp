@@ -19,8 +19,4 @@ void addServeCommand(CLI::App& app);       // the daemon
 void addAnimateCommand(CLI::App& app);     // render a session through the rig
 void addRegisterCommand(CLI::App& app);    // place a speaker's scans in the head frame
 
-// Registers a subcommand whose name is reserved but not implemented yet: it has --help and
-// exits with a usage error saying so.
-void addReservedCommand(CLI::App& app, const char* name, const char* description);
-
 }  // namespace emalive::cli

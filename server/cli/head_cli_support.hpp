@@ -14,21 +14,16 @@
 #include "protocol/formats/format_detect.hpp"
 #include "protocol/formats/pos_stream.hpp"
 #include "server/cli/cli_support.hpp"
+#include "server/daemon/data_folders.hpp"
 #include "server/core/model/orientation.hpp"
 #include "server/core/sim/coil_pose.hpp"
 #include "server/core/sim/sensor_layout.hpp"
 #include "server/core/sim/sensor_layout_json.hpp"
 #include "server/core/solve/frame_solver.hpp"
+#include "protocol/read_file.hpp"
 
 namespace emalive::cli {
 
-inline std::string readTextFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw protocol::FormatError::inFile(path, "a readable file", "cannot open it");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 inline void writeTextFile(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
@@ -37,14 +32,15 @@ inline void writeTextFile(const std::string& path, const std::string& text) {
   if (!out) throw DataError("cannot write " + path);
 }
 
-// NAME (config/layouts/NAME.json of the source tree, else the embedded layout) or FILE.json.
+// NAME (NAME.json in the layouts folder, server/daemon/data_folders.hpp, else the embedded
+// layout) or FILE.json.
 inline core::SensorLayout loadLayout(const std::string& name_or_file) {
   namespace fs = std::filesystem;
   const bool is_file = name_or_file.find('/') != std::string::npos ||
                        fs::path(name_or_file).extension() == ".json" || fs::exists(name_or_file);
-  if (is_file) return core::layoutFromJson(readTextFile(name_or_file), name_or_file);
-  const fs::path p = fs::path(core::layoutSourceDir()) / (name_or_file + ".json");
-  if (fs::exists(p)) return core::layoutFromJson(readTextFile(p.string()), p.string());
+  if (is_file) return core::layoutFromJson(protocol::readWholeFile(name_or_file), name_or_file);
+  const fs::path p = server::layoutsFolder() / (name_or_file + ".json");
+  if (fs::exists(p)) return core::layoutFromJson(protocol::readWholeFile(p.string()), p.string());
   if (auto l = core::builtinLayout(name_or_file)) return *l;
   throw UsageError("unknown layout '" + name_or_file + "' (built in: mngu0, ag501-greek; or a FILE.json)");
 }

@@ -33,7 +33,7 @@ core::SensorLayout layoutFor(const HeadCorrectOptions& options, const std::strin
 core::HeadFrame headFrameFor(const HeadCorrectOptions& options, const core::SensorLayout& layout,
                              const std::string& in_pos) {
   if (!options.head_frame.empty())
-    return core::headFrameFromJson(readTextFile(options.head_frame), options.head_frame);
+    return core::headFrameFromJson(protocol::readWholeFile(options.head_frame), options.head_frame);
   protocol::PosStreamReader reader(in_pos);
   std::vector<protocol::PosRecord> records(reader.header().channels);
   std::vector<core::CoilPose> poses(records.size());

@@ -40,7 +40,7 @@ SessionContour contourFromSession(const std::string& session, const SessionConto
 
   std::optional<core::HeadTracker> tracker;
   if (!o.head_frame.empty()) {
-    core::HeadFrame f = core::headFrameFromJson(readTextFile(o.head_frame), o.head_frame);
+    core::HeadFrame f = core::headFrameFromJson(protocol::readWholeFile(o.head_frame), o.head_frame);
     for (const auto& r : f.references)
       if (r.channel >= reader.channels())
         throw UsageError(o.head_frame + ": reference channel " + std::to_string(r.channel + 1) + " is not in " + session);

@@ -1,5 +1,7 @@
 target_sources(emalive_cli_lib PRIVATE
   cli_support.cpp
+  stop_signals.cpp
+  cli_source.cpp
   cmd_simulate.cpp
   cmd_convert.cpp
   cmd_info.cpp
@@ -12,6 +14,7 @@ target_sources(emalive_cli_lib PRIVATE
   cmd_palate.cpp
   cmd_record.cpp
   cmd_fake_device.cpp
+  fake_device_poses.cpp
   cmd_serve.cpp
   cmd_animate.cpp
   cmd_register.cpp

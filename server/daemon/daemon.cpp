@@ -1,5 +1,8 @@
 #include "server/daemon/daemon.hpp"
 
+#include "drivers/thread_priority.hpp"
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -10,22 +13,23 @@
 #include "drivers/replay/replay_source.hpp"
 #include "drivers/source_uri.hpp"
 #include "protocol/format_error.hpp"
+#include "protocol/read_file.hpp"
 #include "protocol/messages/server_messages.hpp"
 #include "server/core/solve/head_frame_json.hpp"
 #include "server/core/solve/palate_json.hpp"
+#include "server/daemon/layout_files.hpp"
 #include "server/daemon/sim_generator.hpp"
-#include "server/daemon/solver_processor.hpp"
+#include "server/daemon/stages/stage_pipeline.hpp"
+#include "server/daemon/wire_poses.hpp"
+#include "server/hub/prometheus_text.hpp"
+#include "server/log/log.hpp"
 
 namespace emalive::server {
 namespace {
 
 // The text of a file named by configuration key `key` (pipeline.head_frame, pipeline.palate).
 std::string readFile(const std::string& path, const std::string& key) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw protocol::FormatError::inFile(path, "a readable file (key " + key + ")", "cannot open it");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
+  return protocol::readWholeFile(path, "a readable file (key " + key + ")");
 }
 
 std::int64_t steadyNs() {
@@ -35,12 +39,6 @@ std::int64_t steadyNs() {
 }
 double wallS() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
-core::SensorLayout layoutByName(const std::string& name) {
-  auto layout = core::builtinLayout(name);
-  if (!layout) throw std::runtime_error("layout '" + name + "' is unknown (built in: mngu0, ag501-greek)");
-  return *layout;
 }
 
 std::string bvhSafe(const std::string& name, std::size_t index) {
@@ -67,6 +65,7 @@ HubOptions hubOptions(const DaemonConfig& c, double rate_hz) {
   o.max_clients = c.max_clients;
   o.source_rate_hz = rate_hz;
   o.mesh_keyframe_interval = c.mesh_keyframe_interval;
+  o.realtime_priority = c.realtime_priority;
   return o;
 }
 
@@ -82,20 +81,22 @@ CommandOutcome failure(protocol::ErrorCode code, std::string message) {
 
 Daemon::Daemon(DaemonConfig config, std::unique_ptr<FrameProcessor> processor)
     : config_(std::move(config)),
-      layout_(layoutByName(config_.layout)),
+      layout_(loadSensorLayout(config_.layout)),
       queue_(config_.queue_frames, OverflowPolicy::DropOldest) {
   const drivers::SourceSpec spec = drivers::parseSourceUri(config_.source);
   source_ = openSimulatedOrDeviceSource(config_.source, &layout_, builtin_);
+  source_->setRealtimePriority(config_.realtime_priority);
   if (auto* r = std::get_if<drivers::ReplayOptions>(&spec)) speed_ = r->speed;
   if (auto* s = std::get_if<drivers::SynthOptions>(&spec)) speed_ = s->speed;
-  if (auto* replay = dynamic_cast<drivers::ReplaySource*>(source_.get()))
-    replay_duration_s_ = double(replay->samples()) / rateHz();
+  replay_duration_s_ = source_->durationS();
 
   if (processor) {
     processor_ = std::move(processor);
   } else {
-    SolverProcessorOptions o;
+    PipelineOptions o;
     o.solver.sample_rate_hz = rateHz();
+    // The solve stage is left out only when the source is known to deliver poses.
+    o.solve = source_->frameKind() != protocol::FrameKind::Poses;
     o.polarity = config_.polarity == "old" ? core::T6Polarity::Old : core::T6Polarity::New;
     o.head_frame = config_.coordinates == "head";
     if (!config_.head_frame.empty()) o.given_head_frame = core::headFrameFromJson(readFile(config_.head_frame, "pipeline.head_frame"), config_.head_frame);
@@ -104,23 +105,30 @@ Daemon::Daemon(DaemonConfig config, std::unique_ptr<FrameProcessor> processor)
     o.rig = !config_.rig.empty();
     o.rig_file = config_.rig;
     o.debug_delay_us = config_.debug_processing_delay_us;
-    processor_ = std::make_unique<SolverProcessor>(layout_, o);
+    processor_ = std::make_unique<StagePipeline>(layout_, o);
   }
+  auto names = std::make_shared<std::vector<std::string>>();
   for (int c = 0; c < processor_->channels(); ++c) {
     const std::string name = c < layout_.channelCount() ? layout_.channels[c].name : "";
-    names_.push_back(name.empty() ? "ch" + std::to_string(c + 1) : name);
-    bvh_layout_.names.push_back(bvhSafe(names_.back(), c));
+    names->push_back(name.empty() ? "ch" + std::to_string(c + 1) : name);
+    bvh_layout_.names.push_back(bvhSafe(names->back(), c));
   }
+  names_ = std::move(names);
   bvh_layout_.rate_hz = rateHz();
   wall_minus_steady_s_ = wallS() - double(steadyNs()) * 1e-9;
-  hub_ = std::make_unique<Hub>(hubOptions(config_, rateHz()), *this);
+  HubOptions hub_options = hubOptions(config_, rateHz());
+  commands_enabled_ = !commandsDisabled(hub_options);
+  hub_ = std::make_unique<Hub>(std::move(hub_options), *this);
 }
 
 Daemon::~Daemon() { stop(); }
 
 double Daemon::rateHz() const {
-  const double r = source_->rateHz();
-  return r > 0 ? r : protocol::kAg500RateHz;
+  // A network device tells its rate once connected (RTC3D parameters, the cs5 layout); until
+  // then, or for a device that never does, its measured rate, else the AG500's.
+  if (const double r = source_->rateHz(); r > 0) return r;
+  if (const double m = source_->device().measured_rate_hz; m > 0) return m;
+  return protocol::kAg500RateHz;
 }
 
 std::string Daemon::sourceKind() const {
@@ -133,6 +141,7 @@ void Daemon::start() {
   if (started_) return;
   started_ = true;
   hub_->start();
+  age_origin_ns_ = steadyNs();
   running_ = true;
   processing_ = std::thread([this] { processLoop(); });
   if (config_.recording_start) {
@@ -160,13 +169,14 @@ void Daemon::stop() {
   stopRecording();
 }
 
-void Daemon::onFrame(const protocol::AmpFrame& frame) {
+void Daemon::onFrame(const protocol::Frame& frame) {
   queue_.push(frame);
   std::lock_guard<std::mutex> lock(recorder_mutex_);
   if (recorder_) recorder_->onFrame(frame);
 }
 
 void Daemon::onStatus(const drivers::SourceStatus& status) {
+  names_dirty_ = true;  // a network device may have told its sensor labels and rate by now
   {
     std::lock_guard<std::mutex> lock(recorder_mutex_);
     if (recorder_) recorder_->onStatus(status);
@@ -174,21 +184,59 @@ void Daemon::onStatus(const drivers::SourceStatus& status) {
   hub_->statusChanged();
 }
 
+std::shared_ptr<const std::vector<std::string>> Daemon::sensorNames() const { return std::atomic_load(&names_); }
+
+void Daemon::refreshSensorNames() {
+  const std::vector<std::string> labels = source_->device().labels;
+  if (labels.empty()) return;
+  auto names = std::make_shared<std::vector<std::string>>(*sensorNames());
+  bool changed = false;
+  for (std::size_t c = 0; c < names->size() && c < labels.size(); ++c) {
+    if (labels[c].empty() || labels[c] == (*names)[c]) continue;
+    const std::string layout_name = c < layout_.channels.size() ? layout_.channels[c].name : "";
+    if ((*names)[c] == layout_name)
+      logging::logf(logging::Level::Info, "serve: sensor %zu is '%s' on the device (layout %s calls it '%s', role %s)", c + 1,
+                   labels[c].c_str(), layout_.name.c_str(), layout_name.c_str(),
+                   c < layout_.channels.size() ? core::roleName(layout_.channels[c].role) : "other");
+    (*names)[c] = labels[c];
+    changed = true;
+  }
+  if (changed) std::atomic_store(&names_, std::shared_ptr<const std::vector<std::string>>(std::move(names)));
+}
+
 void Daemon::processLoop() {
-  protocol::AmpFrame frame;
-  ProcessedFrame processed;
+  if (const std::string why = drivers::setCurrentThreadRealtime(config_.realtime_priority); !why.empty())
+    logging::logf(logging::Level::Warn, "serve: processing keeps normal scheduling (%s)", why.c_str());
+  protocol::Frame frame;
+  PipelineFrame processed;
+  bool told_mismatch = false;
   for (;;) {
     if (!queue_.pop(frame, std::chrono::milliseconds(100))) {
       if (stop_processing_) break;
       continue;
+    }
+    if (names_dirty_.exchange(false)) {
+      refreshSensorNames();
+      hub_->setSourceRate(rateHz());
+    }
+    if (frame.sensors != layout_.channelCount()) {
+      layout_mismatch_frames_.fetch_add(1);
+      if (!told_mismatch)
+        logging::logf(logging::Level::Warn, "serve: the source delivers %d sensors, layout %s has %d: %s", int(frame.sensors),
+                     layout_.name.c_str(), layout_.channelCount(),
+                     frame.sensors > layout_.channelCount() ? "the extra sensors are not streamed (use --layout)"
+                                                            : "the layout's extra channels stay missing (use --layout)");
+      told_mismatch = true;
     }
     const std::int64_t t0 = steadyNs();
     if (frame.t_received_ns) queue_latency_.record(double(t0 - frame.t_received_ns) * 1e-9);
     try {
       processor_->process(frame, processed);
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "emalive serve: processing error on frame %llu: %s\n",
-                   static_cast<unsigned long long>(frame.seq), e.what());
+      // At most one line per 10 s: a frame that fails may be followed by 200 a second like it.
+      static logging::RateLimited limit;
+      limit.logf(logging::Level::Error, "serve: processing error on frame %llu: %s",
+                 static_cast<unsigned long long>(frame.seq), e.what());
       continue;
     }
     processing_latency_.record(double(steadyNs() - t0) * 1e-9);
@@ -196,31 +244,50 @@ void Daemon::processLoop() {
   }
 }
 
-void Daemon::publish(const protocol::AmpFrame& frame, ProcessedFrame& processed) {
+void Daemon::publish(const protocol::Frame& frame, PipelineFrame& processed) {
   auto out = std::make_shared<PublishedFrame>();
   protocol::CoilFrame coils;
   coils.times.seq = frame.seq;
   coils.times.t_device_s = frame.t_device_s;
   coils.times.t_received_s = frame.t_received_ns ? double(frame.t_received_ns) * 1e-9 + wall_minus_steady_s_ : wallS();
   coils.times.t_processed_s = wallS();
-  coils.sensors = processed.coils;
+  coils.sensors.resize(processed.poses.size());
+  records_.resize(processed.poses.size());
+  for (std::size_t c = 0; c < processed.poses.size(); ++c) {
+    coils.sensors[c] = toWire(processed.poses[c]);
+    records_[c] = toPosRecord(coils.sensors[c]);
+  }
   out->times = coils.times;
   out->t_received_ns = frame.t_received_ns;
-  out->coils_json = protocol::encodeCoilsJson(coils, names_);
+  out->coils_json = protocol::encodeCoilsJson(coils, *sensorNames());
   out->coils_binary = protocol::encodeCoilsBinary(coils);
-  if (processed.records.size() == bvh_layout_.names.size()) {
-    out->bvh_line = protocol::bvhMotionLine(bvh_layout_, processed.records.data());
+  if (records_.size() == bvh_layout_.names.size()) {
+    out->bvh_line = protocol::bvhMotionLine(bvh_layout_, records_.data());
     while (!out->bvh_line.empty() && (out->bvh_line.back() == '\n' || out->bvh_line.back() == '\r'))
       out->bvh_line.pop_back();
   }
-  out->mesh = processed.mesh;
+  out->mesh = std::move(processed.mesh);
   if (!processed.palate_message.empty())
     out->palate_message = std::make_shared<const std::string>(std::move(processed.palate_message));
   solver_failures_.fetch_add(static_cast<std::uint64_t>(processed.solver_failures));
+  if (processed.solver_inputs > 0) {
+    const double share = double(processed.solver_failures) / double(processed.solver_inputs);
+    const double prev = solver_failure_rate_.load(std::memory_order_relaxed);
+    solver_failure_rate_.store(prev < 0 ? share : prev + (share - prev) / kSolverRateFrames, std::memory_order_relaxed);
+  }
+  if (std::any_of(processed.poses.begin(), processed.poses.end(), [](const PipelinePose& p) { return p.hasPose(); })) {
+    last_valid_ns_ = steadyNs();
+    any_valid_ = true;
+  }
   last_t_device_s_ = frame.t_device_s;
   processed_.fetch_add(1);
   out->t_published_ns = steadyNs();
   hub_->publish(std::move(out));
+}
+
+std::shared_ptr<Recorder> Daemon::currentRecorder() {
+  std::lock_guard<std::mutex> lock(recorder_mutex_);
+  return recorder_;
 }
 
 // ---- HubHandler ----------------------------------------------------------------------------
@@ -232,17 +299,22 @@ nlohmann::json Daemon::session() {
   s.source_kind = sourceKind();
   s.source_state = drivers::toString(source_->status().state);
   s.rate_hz = rateHz();
-  for (std::size_t c = 0; c < names_.size(); ++c) {
+  const auto names = sensorNames();
+  for (std::size_t c = 0; c < names->size(); ++c) {
     const bool known = c < layout_.channels.size();
-    s.sensors.push_back({names_[c], known ? core::roleName(layout_.channels[c].role) : "other", int(c) + 1});
-    if (known && core::isReferenceRole(layout_.channels[c].role)) s.reference_sensors.push_back(names_[c]);
+    s.sensors.push_back({(*names)[c], known ? core::roleName(layout_.channels[c].role) : "other", int(c) + 1});
+    if (known && core::isReferenceRole(layout_.channels[c].role)) s.reference_sensors.push_back((*names)[c]);
   }
   s.control_token_required = !config_.control_token.empty();
+  s.commands_enabled = commands_enabled_;
   if (replay_duration_s_) s.replay = protocol::ReplayInfo{*replay_duration_s_, true};
   s.rig = processor_->rigInfo();
   s.live_palate = processor_->livePalate();
   nlohmann::json hello = protocol::makeHello(s);
   hello["coordinates"] = config_.coordinates;
+  hello["layout"] = layout_.name;
+  const drivers::SourceDevice device = source_->device();
+  hello["device"] = {{"model", device.model}, {"frames", device.frames}, {"sensors", device.sensors}};
   if (builtin_) hello["source_description"] = builtin_->description();
   return hello;
 }
@@ -254,21 +326,38 @@ nlohmann::json Daemon::status() {
   s.t_sent_s = wallS();
   const drivers::SourceStatus st = source_->status();
   const drivers::SourceCounters sc = source_->counters();
-  s.source = {drivers::toString(st.state), st.reason, sourceKind(), sc.frames, sc.gaps, sc.crc_errors, sc.resyncs, sc.reconnects};
+  s.source.state = drivers::toString(st.state);
+  s.source.reason = st.reason;
+  s.source.kind = sourceKind();
+  s.source.frames = sc.frames;
+  s.source.gaps = sc.gaps;
+  s.source.crc_errors = sc.crc_errors;
+  s.source.resyncs = sc.resyncs;
+  s.source.reconnects = sc.reconnects;
+  s.source.missing_frames = sc.missing_frames;
+  s.source.repeats = sc.repeats;
+  s.source.decode_errors = sc.decode_errors;
+  s.source.stalls = sc.stalls;
+  s.source.counter_resets = sc.counter_resets;
+  const drivers::SourceDevice d = source_->device();
+  s.source.device = {d.model, d.layout, d.frames, d.sensors, d.transmitters, d.nominal_rate_hz, d.measured_rate_hz,
+                     d.has_sweep, d.sweep_recording, d.sweep_number, d.labels, d.peer};
+  for (const StageLatency& l : processor_->stageLatencies())
+    s.latency.stages.push_back({l.stage, l.stats->recentPercentile(0.5) * 1e3, l.stats->recentPercentile(0.99) * 1e3, l.stats->count()});
   s.pipeline = {processed_.load(), queue_.dropped(), solver_failures_.load()};
   s.latency.processing_p50_ms = processing_latency_.recentPercentile(0.5) * 1e3;
   s.latency.processing_p99_ms = processing_latency_.recentPercentile(0.99) * 1e3;
   s.latency.send_p50_ms = hub_->sendLatency().recentPercentile(0.5) * 1e3;
   s.latency.send_p99_ms = hub_->sendLatency().recentPercentile(0.99) * 1e3;
-  std::shared_ptr<Recorder> rec;
-  {
-    std::lock_guard<std::mutex> lock(recorder_mutex_);
-    rec = recorder_;
-  }
+  s.latency.queue_p50_ms = queue_latency_.recentPercentile(0.5) * 1e3;
+  s.latency.queue_p99_ms = queue_latency_.recentPercentile(0.99) * 1e3;
+  s.latency.total_p50_ms = hub_->totalLatency().recentPercentile(0.5) * 1e3;
+  s.latency.total_p99_ms = hub_->totalLatency().recentPercentile(0.99) * 1e3;
+  const std::shared_ptr<Recorder> rec = currentRecorder();
   if (rec) {
     s.recording.active = true;
-    s.recording.dir = rec->ampPath().parent_path().string();
-    s.recording.sweep = rec->ampPath().filename().string();
+    s.recording.dir = recordingRelative(rec->dataPath().parent_path());
+    s.recording.sweep = rec->dataPath().filename().string();
     s.recording.frames = rec->stats().frames_written;
   }
   if (replay_duration_s_)
@@ -282,11 +371,8 @@ nlohmann::json Daemon::status() {
 
 std::string Daemon::metrics() {
   std::string out;
-  const auto line = [&](const char* name, const char* help, const char* type, double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    out += std::string("# HELP ") + name + " " + help + "\n# TYPE " + name + " " + type + "\n" + name + " " + buf + "\n";
-  };
+  PrometheusText text(out);
+  const auto line = [&](const char* name, const char* help, const char* type, double v) { text.metric(name, help, type, v); };
   const drivers::SourceCounters sc = source_->counters();
   line("emalive_source_frames_total", "Frames delivered by the source.", "counter", double(sc.frames));
   line("emalive_source_gaps_total", "Sequence jumps seen by the source.", "counter", double(sc.gaps));
@@ -294,38 +380,67 @@ std::string Daemon::metrics() {
   line("emalive_source_crc_errors_total", "Link frames dropped for a bad CRC or header.", "counter", double(sc.crc_errors));
   line("emalive_source_resyncs_total", "Link decoder resynchronisations.", "counter", double(sc.resyncs));
   line("emalive_source_reconnects_total", "Reconnections after losing the device.", "counter", double(sc.reconnects));
+  line("emalive_source_repeats_total", "Samples a polled device delivered again (dropped).", "counter", double(sc.repeats));
+  line("emalive_source_decode_errors_total", "Device replies or packets that could not be decoded.", "counter", double(sc.decode_errors));
+  line("emalive_source_stalls_total", "Times the source stalled (no frame for stall_ms).", "counter", double(sc.stalls));
+  line("emalive_source_counter_resets_total", "Times the device counter went backwards (device restarted).", "counter", double(sc.counter_resets));
+  const drivers::SourceDevice dev = source_->device();
+  line("emalive_source_rate_hz", "Frame rate measured from the device's timestamps (or counters).", "gauge", dev.measured_rate_hz);
   const std::string state = drivers::toString(source_->status().state);
-  out += "# HELP emalive_source_state Current source state (1 for the current one).\n# TYPE emalive_source_state gauge\n";
+  text.family("emalive_source_state", "Current source state (1 for the current one).", "gauge");
   for (const char* s : {"connecting", "streaming", "stalled", "disconnected", "error"})
-    out += std::string("emalive_source_state{state=\"") + s + "\"} " + (state == s ? "1" : "0") + "\n";
+    text.sample("emalive_source_state", std::uint64_t{state == s ? 1u : 0u}, std::string("state=\"") + s + "\"");
   line("emalive_frames_processed_total", "Frames solved and published.", "counter", double(processed_.load()));
   line("emalive_queue_drops_total", "Frames dropped by the processing queue (processing behind).", "counter", double(queue_.dropped()));
   line("emalive_solver_failures_total", "Sensor samples with valid input but no pose.", "counter", double(solver_failures_.load()));
-  std::shared_ptr<Recorder> rec;
-  {
-    std::lock_guard<std::mutex> lock(recorder_mutex_);
-    rec = recorder_;
-  }
+  const std::shared_ptr<Recorder> rec = currentRecorder();
   line("emalive_recording_active", "1 while recording.", "gauge", rec ? 1.0 : 0.0);
   line("emalive_recording_frames", "Frames written to the current recording.", "gauge", rec ? double(rec->stats().frames_written) : 0.0);
   line("emalive_recording_dropped_frames", "Frames the current recording lost to a full queue.", "gauge", rec ? double(rec->stats().frames_dropped) : 0.0);
-  out += "# HELP emalive_stage_latency_seconds Per-stage latency: queue (device frame in to processing), "
-         "processing (solve + head correction), fanout (published to handed to a socket), total "
-         "(device frame in to handed to a socket).\n# TYPE emalive_stage_latency_seconds histogram\n";
+  text.family("emalive_stage_latency_seconds",
+              "Per-stage latency: queue (device frame in to processing), each processing stage (solve, poses, "
+              "head, rig, palate), processing (all of them), fanout (published to handed to a socket), total "
+              "(device frame in to handed to a socket).",
+              "histogram");
   queue_latency_.appendPrometheus(out, "emalive_stage_latency_seconds", "stage=\"queue\"");
+  for (const StageLatency& l : processor_->stageLatencies())
+    l.stats->appendPrometheus(out, "emalive_stage_latency_seconds", "stage=\"" + l.stage + "\"");
   processing_latency_.appendPrometheus(out, "emalive_stage_latency_seconds", "stage=\"processing\"");
   hub_->sendLatency().appendPrometheus(out, "emalive_stage_latency_seconds", "stage=\"fanout\"");
   hub_->totalLatency().appendPrometheus(out, "emalive_stage_latency_seconds", "stage=\"total\"");
   return out;
 }
 
-std::optional<std::string> Daemon::unhealthyReason() {
-  if (!running_) return std::string("pipeline not running");
+HealthReply Daemon::health() {
+  HealthInputs in;
+  in.running = running_;
   const drivers::SourceStatus st = source_->status();
-  if (st.state == drivers::SourceState::Error || st.state == drivers::SourceState::Disconnected)
-    return std::string("source ") + drivers::toString(st.state) + (st.reason.empty() ? "" : ": " + st.reason);
-  if (source_->finished()) return std::string("source finished (end of the replay)");
-  return std::nullopt;
+  const drivers::SourceCounters sc = source_->counters();
+  in.source_state = drivers::toString(st.state);
+  in.source_reason = st.reason;
+  in.source_finished = source_->finished();
+  in.paused = paused_;
+  in.any_valid_frame = any_valid_;
+  const std::int64_t since = std::max(last_valid_ns_.load(), age_origin_ns_.load());
+  in.valid_frame_age_s = double(steadyNs() - since) * 1e-9;
+  in.frames = sc.frames;
+  in.crc_errors = sc.crc_errors;
+  in.decode_errors = sc.decode_errors;
+  in.gaps = sc.gaps;
+  in.stalls = sc.stalls;
+  in.reconnects = sc.reconnects;
+  if (const double r = solver_failure_rate_.load(std::memory_order_relaxed); r >= 0) in.solver_failure_rate = r;
+  const std::shared_ptr<Recorder> rec = currentRecorder();
+  if (rec) {
+    in.recording = true;
+    in.recording_error = rec->error();
+    in.recording_dropped = rec->stats().frames_dropped;
+  }
+  in.clients = hub_->counters().clients.load();
+  in.slow_client_closes = hub_->counters().slow_closes.load();
+  const HealthLimits limits{config_.health_max_frame_age_s, config_.health_max_solver_failure_rate};
+  const HealthReport report = evaluateHealth(in, limits);
+  return {report.serving(), report.summary(), healthJson(report, in, limits)};
 }
 
 std::string Daemon::bvhHeader(double frame_rate_hz) {
@@ -348,6 +463,7 @@ CommandOutcome Daemon::command(const protocol::CommandRequest& cmd) {
     case CommandName::Pause:
     case CommandName::Resume:
       paused_ = cmd.name == CommandName::Pause;
+      age_origin_ns_ = steadyNs();  // frames resume from here: their age counts from now
       playback->pause(paused_);
       ok.result = {{"paused", paused_.load()}};
       return ok;
@@ -382,13 +498,19 @@ CommandOutcome Daemon::command(const protocol::CommandRequest& cmd) {
   return failure(ErrorCode::BadMessage, "unknown command");
 }
 
+std::string Daemon::recordingRelative(const std::filesystem::path& path) const {
+  std::error_code ec;
+  const std::filesystem::path rel = std::filesystem::relative(path, std::filesystem::absolute(config_.recording_dir, ec), ec);
+  return ec || rel.empty() ? path.filename().string() : rel.generic_string();
+}
+
 CommandOutcome Daemon::startRecording(const std::string& sub_dir) {
   namespace fs = std::filesystem;
   std::lock_guard<std::mutex> command_lock(record_command_mutex_);
   {
     std::lock_guard<std::mutex> lock(recorder_mutex_);
     if (recorder_)
-      return failure(protocol::ErrorCode::Unavailable, "record_start: already recording to " + recorder_->ampPath().string());
+      return failure(protocol::ErrorCode::Unavailable, "record_start: already recording to " + recordingRelative(recorder_->dataPath()));
   }
   fs::path dir = config_.recording_dir;
   if (!sub_dir.empty()) {
@@ -405,10 +527,12 @@ CommandOutcome Daemon::startRecording(const std::string& sub_dir) {
   o.dir = dir;
   o.source = config_.source;
   o.rate_hz = rateHz();
+  o.shape = Recorder::shapeOf(*source_);
   o.sync_interval = std::chrono::milliseconds(config_.recording_sync_interval_ms);
   auto rec = std::make_shared<Recorder>(o);
   drivers::FrameSource* src = source_.get();
   rec->setCountersProvider([src] { return src->counters(); });
+  rec->setRateProvider([this] { return rateHz(); });
   try {
     rec->start();
   } catch (const std::exception& e) {
@@ -419,7 +543,8 @@ CommandOutcome Daemon::startRecording(const std::string& sub_dir) {
     recorder_ = rec;
   }
   CommandOutcome ok;
-  ok.result = {{"dir", rec->ampPath().parent_path().string()}, {"sweep", rec->ampPath().filename().string()}};
+  // Clients see the folder relative to recording.dir, never the server's absolute paths.
+  ok.result = {{"dir", recordingRelative(rec->dataPath().parent_path())}, {"sweep", rec->dataPath().filename().string()}};
   return ok;
 }
 
@@ -434,7 +559,7 @@ CommandOutcome Daemon::stopRecording() {
   if (!rec) return ok;
   rec->stop();  // drains, writes, fsyncs, final sidecar
   const RecorderStats st = rec->stats();
-  ok.result = {{"file", rec->ampPath().string()},
+  ok.result = {{"file", recordingRelative(rec->dataPath())},
                {"frames", st.frames_written},
                {"dropped", st.frames_dropped},
                {"error", rec->error()}};

@@ -1,12 +1,14 @@
 #pragma once
 // The live pipeline of `emalive serve`:
 //   source thread (drivers::FrameSource) → FrameQueue (bounded, drop-oldest, counted)
-//     → processing thread (FrameProcessor: solve, head correction) → Hub fan-out.
+//     → processing thread (FrameProcessor: the stage list solve|poses → head → rig → palate)
+//     → Hub fan-out.
 // The source thread only copies the frame into the queue and, while recording, into the
 // Recorder's own queue, so neither processing nor clients can block acquisition, and clients
 // coming and going never touch the recording. The Daemon is also the hub's HubHandler
 // (session, status, metrics, commands).
 #include <atomic>
+#include <filesystem>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -19,6 +21,7 @@
 #include "server/daemon/daemon_config.hpp"
 #include "server/daemon/builtin_session.hpp"
 #include "server/daemon/frame_processor.hpp"
+#include "server/daemon/health.hpp"
 #include "server/hub/hub.hpp"
 #include "server/pipeline/frame_queue.hpp"
 #include "server/pipeline/recorder.hpp"
@@ -51,29 +54,36 @@ class Daemon : public HubHandler, private drivers::FrameSink {
   std::string meshTopology() override;
   nlohmann::json status() override;
   std::string metrics() override;
-  std::optional<std::string> unhealthyReason() override;
+  HealthReply health() override;
   std::string bvhHeader(double frame_rate_hz) override;
   CommandOutcome command(const protocol::CommandRequest& command) override;
 
  private:
   // FrameSink (source thread)
-  void onFrame(const protocol::AmpFrame& frame) override;
+  void onFrame(const protocol::Frame& frame) override;
   void onStatus(const drivers::SourceStatus& status) override;
 
   void processLoop();
-  void publish(const protocol::AmpFrame& frame, ProcessedFrame& processed);
+  void publish(const protocol::Frame& frame, PipelineFrame& processed);
+  // Sensor names: the layout's, replaced by the device's own labels (RTC3D tools) once known.
+  std::shared_ptr<const std::vector<std::string>> sensorNames() const;
+  void refreshSensorNames();
   CommandOutcome startRecording(const std::string& sub_dir);
   CommandOutcome stopRecording();
+  // A recording path as clients see it: relative to recording.dir ("." for the folder itself).
+  std::string recordingRelative(const std::filesystem::path& path) const;
   std::string sourceKind() const;
   double rateHz() const;
 
   DaemonConfig config_;
   core::SensorLayout layout_;
-  std::vector<std::string> names_;
+  std::shared_ptr<const std::vector<std::string>> names_;  // std::atomic_load / atomic_store
+  std::atomic<bool> names_dirty_{true};
   std::unique_ptr<BuiltinSession> builtin_;  // the file behind replay:builtin; outlives source_
   std::unique_ptr<drivers::FrameSource> source_;
   std::unique_ptr<FrameProcessor> processor_;
   std::unique_ptr<Hub> hub_;
+  bool commands_enabled_ = true;  // the hub's rule (commandsDisabled), decided once from the config
   FrameQueue queue_;
   protocol::BvhLayout bvh_layout_;
   double wall_minus_steady_s_ = 0;  // wall clock = steady clock + this
@@ -86,13 +96,24 @@ class Daemon : public HubHandler, private drivers::FrameSink {
 
   std::mutex recorder_mutex_;  // guards recorder_ (held only to copy the pointer or push)
   std::shared_ptr<Recorder> recorder_;
+  std::shared_ptr<Recorder> currentRecorder();  // a copy of recorder_, taken under its mutex
   std::mutex record_command_mutex_;  // serialises start/stop of recordings
 
   std::atomic<std::uint64_t> processed_{0}, solver_failures_{0};
+  // Health (health.hpp): the last frame with a pose; the origin of the age before one (start,
+  // and again on resume/seek: a paused replay is not a dead device).
+  std::atomic<std::int64_t> last_valid_ns_{0}, age_origin_ns_{0};
+  std::atomic<bool> any_valid_{false};
+  // Exponential average, over about kSolverRateFrames frames, of the share of solvable sensor
+  // samples without a pose; < 0 until a frame was solved. Written by the processing thread only.
+  static constexpr double kSolverRateFrames = 200;
+  std::atomic<double> solver_failure_rate_{-1.0};
   std::atomic<double> last_t_device_s_{0.0};
   std::atomic<bool> paused_{false};
   std::atomic<double> speed_{1.0};
   std::optional<double> replay_duration_s_;
+  std::atomic<std::uint64_t> layout_mismatch_frames_{0};
+  std::vector<protocol::PosRecord> records_;  // processing thread: the BVH line's records  // frames with another sensor count than the layout
   LatencyStats queue_latency_, processing_latency_;
 };
 

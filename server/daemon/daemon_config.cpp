@@ -9,10 +9,9 @@
 #include <sstream>
 
 #include "protocol/format_error.hpp"
+#include "server/daemon/data_folders.hpp"
+#include "protocol/read_file.hpp"
 
-#ifndef EMALIVE_SOURCE_DIR_FOR_WEB
-#define EMALIVE_SOURCE_DIR_FOR_WEB "."
-#endif
 
 namespace emalive::server {
 namespace {
@@ -170,6 +169,7 @@ DaemonConfig parseDaemonConfig(const json& j, const std::string& file) {
   });
   top.object("pipeline", [&](ObjectReader& r) {
     r.integer("queue_frames", c.queue_frames, 2, 1 << 20);
+    r.integer("realtime_priority", c.realtime_priority, 0, 99);
     r.integer("debug_processing_delay_us", c.debug_processing_delay_us, 0, 1000000);
     r.string("coordinates", c.coordinates);
     r.string("head_frame", c.head_frame);
@@ -183,6 +183,10 @@ DaemonConfig parseDaemonConfig(const json& j, const std::string& file) {
     r.boolean("start", c.recording_start);
     r.integer("sync_interval_ms", c.recording_sync_interval_ms, 10, 600000);
   });
+  top.object("health", [&](ObjectReader& r) {
+    r.number("max_frame_age_s", c.health_max_frame_age_s, 0.1, 3600);
+    r.number("max_solver_failure_rate", c.health_max_solver_failure_rate, 0, 1);
+  });
   top.object("stream", [&](ObjectReader& r) { r.integer("mesh_keyframe_interval", c.mesh_keyframe_interval, 1, 10000); });
   top.string("rig", c.rig);
   top.finish();
@@ -191,18 +195,14 @@ DaemonConfig parseDaemonConfig(const json& j, const std::string& file) {
 }
 
 DaemonConfig loadDaemonConfig(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FormatError::inFile(path.string(), "a readable JSON file", "cannot open it");
-  std::ostringstream text;
-  text << in.rdbuf();
+  const std::string text = protocol::readWholeFile(path.string(), "a readable JSON file");
   json j;
   try {
-    j = json::parse(text.str());
+    j = json::parse(text);
   } catch (const json::parse_error& e) {
     // e.byte is 1-based; report the line too.
-    const std::string s = text.str();
-    const std::size_t at = std::min<std::size_t>(e.byte ? e.byte - 1 : 0, s.size());
-    const auto line = 1 + std::count(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(at), '\n');
+    const std::size_t at = std::min<std::size_t>(e.byte ? e.byte - 1 : 0, text.size());
+    const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
     throw FormatError::atLine(path.string(), static_cast<std::uint64_t>(line), "valid JSON",
                               std::string(e.what()).substr(0, 160));
   } catch (const json::exception& e) {  // out_of_range: a number too large for a double
@@ -225,20 +225,17 @@ json toJson(const DaemonConfig& c) {
             {"slow_client_close_s", c.slow_client_close_s},
             {"ping_interval_s", c.ping_interval_s},
             {"pong_timeout_s", c.pong_timeout_s}}},
-          {"pipeline", {{"queue_frames", c.queue_frames}, {"debug_processing_delay_us", c.debug_processing_delay_us}, {"coordinates", c.coordinates}, {"head_frame", c.head_frame}, {"palate", c.palate}}},
+          {"pipeline", {{"queue_frames", c.queue_frames}, {"realtime_priority", c.realtime_priority}, {"debug_processing_delay_us", c.debug_processing_delay_us}, {"coordinates", c.coordinates}, {"head_frame", c.head_frame}, {"palate", c.palate}}},
           {"solver", {{"polarity", c.polarity}}},
           {"recording", {{"dir", c.recording_dir}, {"start", c.recording_start}, {"sync_interval_ms", c.recording_sync_interval_ms}}},
+          {"health", {{"max_frame_age_s", c.health_max_frame_age_s}, {"max_solver_failure_rate", c.health_max_solver_failure_rate}}},
           {"stream", {{"mesh_keyframe_interval", c.mesh_keyframe_interval}}},
           {"rig", c.rig}};
 }
 
 std::filesystem::path resolveWebRoot(const DaemonConfig& c) {
-  namespace fs = std::filesystem;
   if (!c.web_root.empty()) return c.web_root;
-  if (const char* env = std::getenv("EMALIVE_WEB_ROOT"); env && *env) return env;
-  std::error_code ec;
-  if (fs::is_directory("web-client/dist", ec)) return fs::absolute("web-client/dist");
-  return fs::path(EMALIVE_SOURCE_DIR_FOR_WEB) / "web-client" / "dist";
+  return defaultWebRoot();
 }
 
 }  // namespace emalive::server

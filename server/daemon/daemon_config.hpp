@@ -33,7 +33,10 @@ struct DaemonConfig {
   double ping_interval_s = 5;
   double pong_timeout_s = 15;
 
-  std::size_t queue_frames = 256;  // 1.28 s at 200 Hz: a device that stalls and then delivers its backlog at once loses nothing
+  std::size_t queue_frames = 256;
+  // SCHED_FIFO priority (1-99) of the threads a frame passes through (source, processing, hub
+  // network thread); 0: normal scheduling. Needs CAP_SYS_NICE; without it serve says so and goes on.
+  int realtime_priority = 0;  // 1.28 s at 200 Hz: a device that stalls and then delivers its backlog at once loses nothing
   // Testing only (fault tests): extra time each frame's processing takes, to make it fall behind.
   int debug_processing_delay_us = 0;
   std::string coordinates = "head";  // "head" (head correction) or "autokal" (as solved)
@@ -47,6 +50,11 @@ struct DaemonConfig {
   std::string recording_dir = "recordings";
   bool recording_start = false;      // start recording at launch
   int recording_sync_interval_ms = 1000;
+
+  // Health (docs/protocol.md, /healthz): 503 once no frame with a pose arrived for this long
+  // (not while a replay is paused); "degraded" above this recent share of failed solves.
+  double health_max_frame_age_s = 2.0;
+  double health_max_solver_failure_rate = 0.5;
 
   int mesh_keyframe_interval = 30;
   std::string rig = "demo";          // "demo": the built-in mngu0 demo rig (head coordinates); "": none; else a rig file
@@ -65,9 +73,9 @@ nlohmann::json toJson(const DaemonConfig& config);
 // True for 127.0.0.0/8, ::1 and "localhost".
 bool isLoopbackAddress(const std::string& address);
 
-// The web client folder: config.web_root if set, else $EMALIVE_WEB_ROOT, else
-// ./web-client/dist, else <source tree>/web-client/dist (may not exist: the hub then serves a
-// short page saying the client is not built).
+// The web client folder: config.web_root if set, else defaultWebRoot() (data_folders.hpp:
+// $EMALIVE_WEB_ROOT, ./web-client/dist, the installed share folder, the source tree; may not
+// exist: the hub then serves a short page saying the client is not built).
 std::filesystem::path resolveWebRoot(const DaemonConfig& config);
 
 }  // namespace emalive::server

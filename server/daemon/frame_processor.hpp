@@ -1,32 +1,31 @@
 #pragma once
-// The processing stage of the daemon as one interface: an amplitude frame in, the sensor poses
-// (and, with a rig, the mesh) out. The daemon's processing thread is its only caller, so an
-// implementation needs no locking; the real one chains the solver, head correction and rig.
+// The processing step of the daemon as one interface: a device frame in, the sensor poses (and,
+// with a rig, the mesh) out. The daemon's processing thread is its only caller, so an
+// implementation needs no locking; the real one is the StagePipeline (solve or device poses,
+// head correction, rig, live palate), each stage timed.
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "protocol/formats/pos_record.hpp"
 #include "protocol/frame.hpp"
-#include "protocol/messages/frame_messages.hpp"
-#include "protocol/messages/mesh_encoder.hpp"
 #include "protocol/messages/server_messages.hpp"
+#include "server/daemon/stages/pipeline_frame.hpp"
+#include "server/hub/latency_stats.hpp"
 
 namespace emalive::server {
 
-struct ProcessedFrame {
-  std::vector<protocol::CoilPose> coils;     // per channel, in the configured frame
-  std::vector<protocol::PosRecord> records;  // the same as position-file records (BVH lines)
-  std::shared_ptr<protocol::MeshFrame> mesh; // null without a rig
-  int solver_failures = 0;                   // channels with valid input but no pose
-  std::string palate_message;                // a new live palate estimate (about 1 Hz), else empty
+// A stage's name and its latency histogram (owned by the processor; read from any thread).
+struct StageLatency {
+  std::string stage;
+  const LatencyStats* stats = nullptr;
 };
 
 class FrameProcessor {
  public:
   virtual ~FrameProcessor() = default;
-  virtual void process(const protocol::AmpFrame& frame, ProcessedFrame& out) = 0;
+  // out.poses has channels() entries afterwards.
+  virtual void process(const protocol::Frame& frame, PipelineFrame& out) = 0;
   // Number of channels it reports.
   virtual int channels() const = 0;
   // The rig's topology (GET /api/mesh) and description; empty / nullopt without a rig.
@@ -40,6 +39,8 @@ class FrameProcessor {
   virtual bool livePalate() const { return false; }
   // Any thread: re-bind the rig to the next `samples` frames. False without a rig.
   virtual bool requestBindPose(int /*samples*/) { return false; }
+  // The stages in processing order with their latencies (empty for a processor without stages).
+  virtual std::vector<StageLatency> stageLatencies() const { return {}; }
 };
 
 }  // namespace emalive::server

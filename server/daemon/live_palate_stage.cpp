@@ -50,12 +50,16 @@ LivePalateStage::LivePalateStage(const core::SensorLayout& layout, int interval_
     if (isTongue(layout.channels[c].role)) tongue_channels_.push_back(c);
 }
 
-std::string LivePalateStage::add(const std::vector<protocol::CoilPose>& coils_head) {
+void LivePalateStage::process(PipelineFrame& frame) {
+  if (frame.in_head_frame) frame.palate_message = add(frame.poses);
+}
+
+std::string LivePalateStage::add(const std::vector<PipelinePose>& coils_head) {
   for (int c : tongue_channels_) {
     if (c >= int(coils_head.size())) continue;
-    const protocol::CoilPose& p = coils_head[c];
-    if (p.status != protocol::CoilStatus::Ok && p.status != protocol::CoilStatus::Recovered) continue;
-    estimator_.add(Eigen::Vector3d(p.pos_mm[0], p.pos_mm[1], p.pos_mm[2]));
+    const PipelinePose& p = coils_head[static_cast<std::size_t>(c)];
+    if (!p.hasPose()) continue;
+    estimator_.add(p.pos_mm);
   }
   if (++frames_since_ < interval_frames_) return {};
   frames_since_ = 0;

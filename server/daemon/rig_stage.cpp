@@ -12,6 +12,7 @@
 
 #include "server/core/rig/assets/demo_assets.hpp"
 #include "server/core/rig/io/rig_file.hpp"
+#include "server/log/log.hpp"
 
 namespace emalive::server {
 namespace {
@@ -22,8 +23,17 @@ nlohmann::json meshJson(const core::rig::TriMesh& m) {
   return {{"vertices", v}, {"triangles", t}};
 }
 
-bool hasPose(const protocol::CoilPose& c) {
-  return c.status == protocol::CoilStatus::Ok || c.status == protocol::CoilStatus::Recovered;
+// The layout channel for one of the rig's coil names (see rig_stage.hpp), or -1.
+int channelForRigCoil(const core::SensorLayout& layout, const std::string& name) {
+  for (int c = 0; c < layout.channelCount(); ++c)
+    if (layout.channels[c].name == name) return c;
+  std::optional<core::SensorRole> role = core::roleFromName(name);
+  if (!role) {
+    const core::SensorLayout mngu0 = core::mngu0Layout();
+    for (const auto& ch : mngu0.channels)
+      if (ch.name == name) role = ch.role;
+  }
+  return role ? layout.findRole(*role) : -1;
 }
 
 }  // namespace
@@ -107,11 +117,11 @@ void RigStage::installColliderIfBuilt() {
     if (!lock.owns_lock() || !collider_build_->done) return;
     if (collider_build_->result) {
       rig_.setCollider(std::move(*collider_build_->result));
-      std::fprintf(stderr, "emalive serve: rig %s: collision with palate and teeth on (fields built in %.1f s)\n",
-                   name_.c_str(), collider_build_->seconds);
+      logging::logf(logging::Level::Info, "serve: rig %s: collision with palate and teeth on (fields built in %.1f s)",
+                    name_.c_str(), collider_build_->seconds);
     } else {
-      std::fprintf(stderr, "emalive serve: rig %s: collision stays off: %s\n", name_.c_str(),
-                   collider_build_->error.c_str());
+      logging::logf(logging::Level::Warn, "serve: rig %s: collision stays off: %s", name_.c_str(),
+                    collider_build_->error.c_str());
     }
   }
   collider_thread_.join();
@@ -132,18 +142,24 @@ RigStage::~RigStage() {
   }
 }
 
-RigStage::RigStage(const std::vector<std::string>& channel_names,
-                   const std::vector<Eigen::Vector3d>& palate_contour_mm, const std::string& rig_file)
-    : RigStage(channel_names, palate_contour_mm, loadParts(rig_file)) {}
+RigStage::RigStage(const core::SensorLayout& layout, const std::vector<Eigen::Vector3d>& palate_contour_mm,
+                   const std::string& rig_file)
+    : RigStage(layout, palate_contour_mm, loadParts(rig_file)) {}
 
-RigStage::RigStage(const std::vector<std::string>& channel_names,
-                   const std::vector<Eigen::Vector3d>& palate_contour_mm, RigParts&& parts)
+RigStage::RigStage(const core::SensorLayout& layout, const std::vector<Eigen::Vector3d>& palate_contour_mm,
+                   RigParts&& parts)
     : name_(parts.name), rig_(std::move(*parts.rig)) {
   for (const std::string& name : rig_.sensorNames()) {
-    int channel = -1;
-    for (std::size_t c = 0; c < channel_names.size(); ++c)
-      if (channel_names[c] == name) channel = static_cast<int>(c);
-    if (channel < 0) throw std::runtime_error("the rig needs a sensor named '" + name + "', the layout has none");
+    const int channel = channelForRigCoil(layout, name);
+    if (channel < 0) {
+      std::string role_hint;
+      if (auto role = core::roleFromName(name)) role_hint = name;
+      for (const auto& ch : core::mngu0Layout().channels)
+        if (ch.name == name) role_hint = core::roleName(ch.role);
+      throw std::runtime_error("the rig " + name_ + " needs the coil '" + name + "'" +
+                               (role_hint.empty() ? "" : " (role " + role_hint + ")") + ": layout '" + layout.name +
+                               "' has no sensor of that name" + (role_hint.empty() ? "" : " or role"));
+    }
     slot_channel_.push_back(channel);
   }
   frame_ = rig_.makeFrame();
@@ -166,14 +182,18 @@ protocol::RigInfo RigStage::info() const {
   return {name_, static_cast<std::size_t>(rig_.tongueRest().vertexCount()), jaw_vertices_};
 }
 
-protocol::MeshFrame RigStage::evaluate(const std::vector<protocol::CoilPose>& coils) {
+void RigStage::process(PipelineFrame& frame) {
+  frame.mesh = std::make_shared<protocol::MeshFrame>(evaluate(frame.poses));
+}
+
+protocol::MeshFrame RigStage::evaluate(const std::vector<PipelinePose>& coils) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   bool all = true;
   for (std::size_t s = 0; s < slot_channel_.size(); ++s) {
-    const protocol::CoilPose& c = coils[static_cast<std::size_t>(slot_channel_[s])];
-    const bool ok = hasPose(c);
+    const std::size_t c = static_cast<std::size_t>(slot_channel_[s]);
+    const bool ok = c < coils.size() && coils[c].hasPose();
     all = all && ok;
-    for (int k = 0; k < 3; ++k) coils_mm_(k, static_cast<Eigen::Index>(s)) = ok ? double(c.pos_mm[k]) : nan;
+    for (int k = 0; k < 3; ++k) coils_mm_(k, static_cast<Eigen::Index>(s)) = ok ? coils[c].pos_mm[k] : nan;
   }
   if (const int n = bind_request_.exchange(0); n > 0) {
     bind_remaining_ = n;

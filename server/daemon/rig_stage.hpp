@@ -1,7 +1,14 @@
 #pragma once
-// The rig step of processing: the built-in demo rig (core/rig/assets: tongue, maxilla,
-// mandible of the mngu0 layout) or a rig file's, posed from the head-frame coil positions each frame, giving the
-// `mesh` stream. The rig keeps the bind pose of its description; capture_bind_pose re-binds it
+// Stage "rig": the built-in demo rig (core/rig/assets: tongue, maxilla, mandible of the mngu0
+// layout) or a rig file's, posed from the head-frame coil positions each frame, giving the
+// `mesh` stream.
+//
+// The rig names its coils (hooks, jaw, pins, bind pose). Each name is found in the session's
+// layout (docs/rig-file.md): a channel of that name; else a channel whose role is that name
+// ("tongue_tip"); else, for the names of the default mngu0 layout the shipped rigs use (T1, T2,
+// T3, jaw, ...), the channel with that sensor's role. So the default rig runs on any layout
+// whose roles include its coils (an AG501's TT/TB/TD, a Wave's), and a layout without them is a
+// clear error at start. The rig keeps the bind pose of its description; capture_bind_pose re-binds it
 // to the mean of the next N frames' coil positions. Processing thread only, except
 // requestBindPose() (any thread).
 //
@@ -17,24 +24,23 @@
 #include <thread>
 #include <vector>
 
-#include "protocol/messages/frame_messages.hpp"
 #include "protocol/messages/mesh_encoder.hpp"
 #include "protocol/messages/server_messages.hpp"
 #include "server/core/rig/rig.hpp"
+#include "server/core/sim/sensor_layout.hpp"
+#include "server/daemon/stages/pipeline_frame.hpp"
 
 namespace emalive::server {
 
-class RigStage {
+class RigStage : public Stage {
  public:
-  // channel_names: the layout's sensor names in channel order; palate_contour_mm: the session's
-  // measured palate (head frame, from `emalive palate`), empty if none. Throws
-  // std::runtime_error when a coil the rig needs is not in the layout.
-  // rig_file: "" or "demo" = the built-in demo rig, else a rig file (docs/rig-file.md; throws
-  // protocol::FormatError naming it).
-  explicit RigStage(const std::vector<std::string>& channel_names,
-                    const std::vector<Eigen::Vector3d>& palate_contour_mm = {},
+  // layout: the session's sensors (names and roles); palate_contour_mm: the session's measured
+  // palate (head frame, from `emalive palate`), empty if none. Throws std::runtime_error when a
+  // coil the rig needs is not in the layout. rig_file: "" or "demo" = the built-in demo rig,
+  // else a rig file (docs/rig-file.md; throws protocol::FormatError naming it).
+  explicit RigStage(const core::SensorLayout& layout, const std::vector<Eigen::Vector3d>& palate_contour_mm = {},
                     const std::string& rig_file = "demo");
-  ~RigStage();
+  ~RigStage() override;
   RigStage(const RigStage&) = delete;
   RigStage& operator=(const RigStage&) = delete;
 
@@ -44,8 +50,13 @@ class RigStage {
   // processing thread's evaluate()). The next evaluate() installs it.
   void waitForCollisionBuild();
 
+  const char* name() const override { return "rig"; }
+  // Sets frame.mesh from the poses (head frame).
+  void process(PipelineFrame& frame) override;
   // Poses the rig; returns the mesh frame. Coils without a pose hold their last position.
-  protocol::MeshFrame evaluate(const std::vector<protocol::CoilPose>& coils);
+  protocol::MeshFrame evaluate(const std::vector<PipelinePose>& coils);
+  // The layout channel of each of the rig's coils, in the rig's order (rig().sensorNames()).
+  const std::vector<int>& coilChannels() const { return slot_channel_; }
   void requestBindPose(int samples) { bind_request_.store(samples); }
 
   // GET /api/mesh body (rest pose, head frame, mm). Immutable after construction.
@@ -58,8 +69,7 @@ class RigStage {
   static RigParts loadParts(const std::string& rig_file);
   void startColliderBuild(RigParts& parts);
   void installColliderIfBuilt();
-  RigStage(const std::vector<std::string>& channel_names, const std::vector<Eigen::Vector3d>& palate_contour_mm,
-           RigParts&& parts);
+  RigStage(const core::SensorLayout& layout, const std::vector<Eigen::Vector3d>& palate_contour_mm, RigParts&& parts);
   std::string name_;
   core::rig::Rig rig_;
   core::rig::RigFrame frame_;

@@ -4,6 +4,7 @@
 #include <optional>
 #include <string>
 
+#include "drivers/open_source.hpp"
 #include "drivers/replay/replay_source.hpp"
 #include "drivers/source_uri.hpp"
 #include "drivers/synth/synth_source.hpp"
@@ -23,16 +24,16 @@ core::SensorLayout layoutNamed(const std::string& name) {
 
 }  // namespace
 
-void installSimGenerator(const core::SensorLayout* layout) {
+drivers::SynthGeneratorFactory simGeneratorFactory(const core::SensorLayout* layout) {
   std::optional<core::SensorLayout> fixed;
   if (layout) fixed = *layout;
-  drivers::setSynthGeneratorFactory([fixed](const drivers::SynthOptions& o) -> drivers::SynthGenerator {
+  return [fixed](const drivers::SynthOptions& o) -> drivers::SynthGenerator {
     core::SimOptions so;
     so.seed = o.seed;
     so.noise_digits = o.noise * core::kAdcDigitsPerUnit;
     so.rate_hz = o.rate_hz;
     auto sim = std::make_shared<core::SessionSimulator>(fixed ? *fixed : layoutNamed(o.layout), so);
-    return [sim](protocol::AmpFrame& f) {
+    return [sim](protocol::Frame& f) {
       const core::SimSample& s = sim->next();
       f.valid_mask = 0;
       const int channels = std::min<int>(protocol::kAg500Channels, int(s.amp.size()) / protocol::kAg500Transmitters);
@@ -47,20 +48,21 @@ void installSimGenerator(const core::SensorLayout* layout) {
       }
       return true;
     };
-  });
+  };
 }
 
 std::unique_ptr<drivers::FrameSource> openSimulatedOrDeviceSource(std::string_view uri, const core::SensorLayout* layout,
                                                                   std::unique_ptr<BuiltinSession>& builtin) {
   const drivers::SourceSpec spec = drivers::parseSourceUri(uri);
-  if (std::holds_alternative<drivers::SynthOptions>(spec)) installSimGenerator(layout);
   if (const auto* r = std::get_if<drivers::ReplayOptions>(&spec); r && isBuiltinReplay(*r)) {
     builtin = std::make_unique<BuiltinSession>(layout ? *layout : layoutNamed("mngu0"));
     drivers::ReplayOptions o = *r;
     o.path = builtin->ampPath().string();
     return std::make_unique<drivers::ReplaySource>(o);
   }
-  return drivers::openSource(uri);
+  drivers::SourceContext context;
+  context.synth_generator = simGeneratorFactory(layout);
+  return drivers::openSource(uri, context);
 }
 
 }  // namespace emalive::server

@@ -7,15 +7,16 @@
 #include <string_view>
 
 #include "drivers/frame_source.hpp"
+#include "drivers/synth/synth_source.hpp"
 #include "server/core/sim/sensor_layout.hpp"
 #include "server/daemon/builtin_session.hpp"
 
 namespace emalive::server {
 
-// Registers the generator of synth: sources. layout: the sensor layout to simulate; nullptr =
-// the URI's layout= parameter (a built-in layout name). Noise in the URI is in normalised
-// amplitude units (1 ADC digit = 1/2500). Calling it again replaces the generator.
-void installSimGenerator(const core::SensorLayout* layout = nullptr);
+// The generator factory of synth: sources (drivers::SourceContext). layout: the sensor layout to
+// simulate; nullptr = the URI's layout= parameter (a built-in layout name). Noise in the URI is
+// in normalised amplitude units (1 ADC digit = 1/2500).
+drivers::SynthGeneratorFactory simGeneratorFactory(const core::SensorLayout* layout = nullptr);
 
 // drivers::openSource plus replay:builtin, whose file `builtin` then owns: it must outlive the
 // source. layout as above (nullptr = mngu0 for the built-in session). Throws what openSource

@@ -1,5 +1,8 @@
 #include "server/hub/http_util.hpp"
 
+#include <arpa/inet.h>
+
+#include <algorithm>
 #include <cctype>
 #include <cstring>
 
@@ -135,30 +138,99 @@ std::string hostName(std::string_view s) {
 
 namespace {
 
-bool isIpv4Literal(const std::string& h) {
-  int parts = 0, digits = 0;
-  for (char c : h) {
+bool isDnsName(std::string_view s) {
+  if (s.empty() || s.size() > 253) return false;
+  std::size_t label = 0;
+  char prev = '.';
+  for (char c : s) {
+    const bool alnum = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9');
     if (c == '.') {
-      if (digits == 0) return false;
-      ++parts;
-      digits = 0;
-    } else if (c >= '0' && c <= '9') {
-      if (++digits > 3) return false;
+      if (label == 0 || prev == '-') return false;
+      label = 0;
+    } else if (alnum || c == '-') {
+      if ((label == 0 && c == '-') || ++label > 63) return false;
     } else {
       return false;
     }
+    prev = c;
   }
-  return parts == 3 && digits > 0;
+  return label > 0 && prev != '-';  // no empty last label (a trailing dot is refused too)
+}
+
+// Four decimal octets 0-255 without leading zeros (inet_pton's rule: "010" is not 8 or 10).
+bool isIpv4Literal(std::string_view s) {
+  int parts = 0;
+  std::size_t at = 0;
+  while (at <= s.size()) {
+    const std::size_t dot = std::min(s.find('.', at), s.size());
+    const std::string_view octet = s.substr(at, dot - at);
+    if (octet.empty() || octet.size() > 3 || (octet.size() > 1 && octet[0] == '0')) return false;
+    int v = 0;
+    for (char c : octet) {
+      if (c < '0' || c > '9') return false;
+      v = v * 10 + (c - '0');
+    }
+    if (v > 255) return false;
+    ++parts;
+    at = dot + 1;
+  }
+  return parts == 4;
+}
+
+bool isIpv6Literal(std::string_view inside) {
+  if (inside.empty() || inside.size() > 45) return false;
+  in6_addr addr{};
+  return inet_pton(AF_INET6, std::string(inside).c_str(), &addr) == 1;
+}
+
+bool allDigits(std::string_view s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
 }  // namespace
 
+std::optional<HostHeader> parseHostHeader(std::string_view v) {
+  HostHeader h;
+  std::string_view port;
+  if (!v.empty() && v[0] == '[') {
+    const auto close = v.find(']');
+    if (close == std::string_view::npos || !isIpv6Literal(v.substr(1, close - 1))) return std::nullopt;
+    h.kind = HostHeader::Kind::Ipv6;
+    h.host = std::string(v.substr(0, close + 1));
+    v = v.substr(close + 1);
+    if (!v.empty()) {
+      if (v[0] != ':') return std::nullopt;
+      port = v.substr(1);
+      if (port.empty()) return std::nullopt;
+    }
+  } else {
+    const auto colon = v.find(':');
+    const std::string_view name = v.substr(0, colon);
+    if (colon != std::string_view::npos) {
+      port = v.substr(colon + 1);
+      if (port.empty()) return std::nullopt;
+    }
+    if (isIpv4Literal(name)) h.kind = HostHeader::Kind::Ipv4;
+    else if (isDnsName(name) && !allDigits(name.substr(name.rfind('.') + 1))) h.kind = HostHeader::Kind::Name;
+    else return std::nullopt;  // also "1.2.3" and "999.999.999.999": numeric, but no address
+    h.host = std::string(name);
+  }
+  if (!port.empty()) {
+    if (!allDigits(port) || port.size() > 5) return std::nullopt;
+    const int p = std::stoi(std::string(port));
+    if (p < 1 || p > 65535) return std::nullopt;
+    h.port = p;
+  }
+  for (char& c : h.host) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return h;
+}
+
 bool hostAllowed(std::string_view host_header, const std::vector<std::string>& allowed_origins) {
-  const std::string host = hostName(host_header);
-  if (host.empty()) return false;
-  if (host == "localhost" || isIpv4Literal(host) || host[0] == '[') return true;
+  const std::optional<HostHeader> h = parseHostHeader(host_header);
+  if (!h) return false;
+  if (h->kind != HostHeader::Kind::Name || h->host == "localhost") return true;
   for (const auto& o : allowed_origins)
-    if (hostName(o) == host) return true;
+    if (hostName(o) == h->host) return true;
   return false;
 }
 

@@ -33,9 +33,23 @@ bool constantTimeEquals(std::string_view a, std::string_view b);
 // "[::1]:8080" → "[::1]"), lower case; empty when malformed.
 std::string hostName(std::string_view host_or_origin);
 
-// DNS-rebinding guard (docs/security.md): a request's Host must be an IP literal, "localhost",
-// or the host of one of the allowed origins. A hostile page can only reach a loopback server
-// under a DNS name it controls, so requests naming such a name are refused.
+// A Host header value parsed strictly (RFC 9110 7.2, RFC 3986 3.2.2): exactly one
+// `host [":" port]` where host is a DNS name (labels of letters, digits and '-', at most 63
+// characters, not starting or ending with '-'), a dotted IPv4 address of four octets 0-255, or
+// a bracketed IPv6 address; port 1-65535. nullopt for anything else: "[evil.example]",
+// "999.999.999.999", "127.0.0.1:80@evil.example", two headers joined by ", ", whitespace.
+struct HostHeader {
+  enum class Kind { Name, Ipv4, Ipv6 };
+  Kind kind = Kind::Name;
+  std::string host;  // lower case; an IPv6 address keeps its brackets
+  int port = 0;      // 0: none given
+};
+std::optional<HostHeader> parseHostHeader(std::string_view value);
+
+// DNS-rebinding guard (docs/security.md): a request's Host must parse (parseHostHeader) and be
+// an IP literal, "localhost", or the host of one of the allowed origins. A hostile page can only
+// reach a loopback server under a DNS name it controls, so requests naming such a name are
+// refused.
 bool hostAllowed(std::string_view host_header, const std::vector<std::string>& allowed_origins);
 
 }  // namespace emalive::server

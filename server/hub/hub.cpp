@@ -3,6 +3,8 @@
 // fan-out. Other threads only post (publish, statusChanged, shutdown).
 #include "server/hub/hub.hpp"
 
+#include "drivers/thread_priority.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -19,12 +21,16 @@
 
 #include "protocol/messages/binary_header.hpp"
 #include "protocol/messages/server_messages.hpp"
+#include "server/hub/auth_backoff.hpp"
 #include "server/hub/http_util.hpp"
+#include "server/hub/prometheus_text.hpp"
+#include "server/hub/ws_logger.hpp"
+#include "server/log/log.hpp"
 
 namespace emalive::server {
 namespace {
 
-using WsServer = websocketpp::server<websocketpp::config::asio>;
+using WsServer = websocketpp::server<WsConfig>;
 using ConnPtr = WsServer::connection_ptr;
 using Hdl = websocketpp::connection_hdl;
 using MessagePtr = WsServer::message_ptr;
@@ -78,6 +84,7 @@ struct Client {
   int rate_strikes = 0;
   int unauthorized = 0;
   bool closing = false;
+  std::string address;                // the peer's IP address (token backoff)
 };
 
 }  // namespace
@@ -87,13 +94,16 @@ struct Hub::Impl {
 
   HubOptions options;
   HubHandler& handler;
+  std::atomic<double> source_rate_hz{options.source_rate_hz};
   asio::io_context io;
   WsServer ws;
   std::thread thread;
   std::optional<asio::executor_work_guard<asio::io_context::executor_type>> work;
-  std::unique_ptr<asio::steady_timer> tick_timer, ping_timer, status_timer, shutdown_timer;
+  std::unique_ptr<asio::steady_timer> tick_timer, ping_timer, status_timer, shutdown_timer, retry_timer;
+  bool retry_armed = false;  // network thread
   std::map<Hdl, Client, std::owner_less<Hdl>> clients;
   std::vector<std::string> origins;
+  AuthBackoff auth_backoff;  // network thread
   std::uint16_t bound_port = 0;
   bool started = false;
   std::atomic<bool> stopping{false};
@@ -111,10 +121,9 @@ struct Hub::Impl {
   // ---- setup -------------------------------------------------------------------------------
   void start() {
     ws.init_asio(&io);
-    ws.set_access_channels(websocketpp::log::alevel::none);
-    ws.clear_access_channels(websocketpp::log::alevel::all);
-    ws.clear_error_channels(websocketpp::log::elevel::all);
-    ws.set_error_channels(websocketpp::log::elevel::fatal);
+    // Every channel on: our logger's level decides (ws_logger.hpp; --log-level debug shows client resets).
+    ws.set_access_channels(websocketpp::log::alevel::all);
+    ws.set_error_channels(websocketpp::log::elevel::all);
     ws.set_reuse_addr(true);
     ws.set_max_message_size(options.max_message_bytes);
     ws.set_max_http_body_size(options.max_message_bytes);
@@ -157,6 +166,7 @@ struct Hub::Impl {
 
     work.emplace(asio::make_work_guard(io));
     tick_timer = std::make_unique<asio::steady_timer>(io);
+    retry_timer = std::make_unique<asio::steady_timer>(io);
     ping_timer = std::make_unique<asio::steady_timer>(io);
     status_timer = std::make_unique<asio::steady_timer>(io);
     shutdown_timer = std::make_unique<asio::steady_timer>(io);
@@ -168,12 +178,15 @@ struct Hub::Impl {
   }
 
   void runLoop() {
+    if (const std::string why = drivers::setCurrentThreadRealtime(options.realtime_priority); !why.empty())
+      logging::logf(logging::Level::Warn, "hub: network thread keeps normal scheduling (%s)", why.c_str());
     for (;;) {
       try {
         io.run();
         return;
       } catch (const std::exception& e) {
-        std::cerr << "emalive hub: network thread error: " << e.what() << "\n";
+        static logging::RateLimited limit;
+        limit.logf(logging::Level::Error, "hub: network thread error: %s", e.what());
       }
     }
   }
@@ -184,12 +197,29 @@ struct Hub::Impl {
     try {
       return body();
     } catch (const std::exception& e) {
-      std::cerr << "emalive hub: handler error: " << e.what() << "\n";
+      static logging::RateLimited limit;
+      limit.logf(logging::Level::Error, "hub: handler error: %s", e.what());
       return fallback;
     }
   }
 
   // ---- timers ------------------------------------------------------------------------------
+  // A frame held in a client's slot while its send queue drains is retried after 1 ms rather
+  // than at the next 10 ms tick: a viewer of the mesh at 400 Hz is above the buffer limit for a
+  // moment after every burst of frames, and the tick alone would add up to 10 ms to them.
+  // WebSocket++ has no drain callback to wait on instead.
+  void armRetry() {
+    if (retry_armed || stopping) return;
+    retry_armed = true;
+    retry_timer->expires_after(std::chrono::milliseconds(1));
+    retry_timer->async_wait([this](const asio::error_code& ec) {
+      retry_armed = false;
+      if (ec || stopping) return;
+      for (auto& [hdl, c] : clients)
+        if (c.slot) service(c);
+    });
+  }
+
   void armTick() {
     tick_timer->expires_after(kTick);
     tick_timer->async_wait([this](const asio::error_code& ec) {
@@ -239,15 +269,43 @@ struct Hub::Impl {
     con->get_raw_socket().set_option(asio::ip::tcp::no_delay(true), aec);
   }
 
-  bool viewerAuthorised(const ConnPtr& con) const {
-    if (options.viewer_token.empty()) return true;
-    if (auto t = queryParam(con->get_resource(), "token"))
-      return constantTimeEquals(*t, options.viewer_token);
+  enum class Auth { Ok, Missing, Wrong, Backoff };
+
+  static std::string peerAddress(const ConnPtr& con) {
+    asio::error_code ec;
+    const auto ep = con->get_raw_socket().remote_endpoint(ec);
+    return ec ? std::string("?") : ep.address().to_string();
+  }
+
+  // Checks a presented token against `secret` under the per-address backoff (auth_backoff.hpp).
+  // No token presented is not a guess and is not counted.
+  Auth checkToken(const std::optional<std::string>& presented, const std::string& secret, const std::string& address,
+                  double& wait_s) {
+    if (!presented || presented->empty()) return Auth::Missing;
+    const auto now = std::chrono::steady_clock::now();
+    if ((wait_s = auth_backoff.waitS(address, now)) > 0) {
+      auth_backoff.countRefusal();
+      return Auth::Backoff;
+    }
+    if (constantTimeEquals(*presented, secret)) {
+      auth_backoff.succeeded(address);
+      return Auth::Ok;
+    }
+    auth_backoff.failed(address, now);
+    return Auth::Wrong;
+  }
+
+  Auth viewerAuth(const ConnPtr& con, double& wait_s) {
+    if (options.viewer_token.empty()) return Auth::Ok;
+    std::optional<std::string> presented = queryParam(con->get_resource(), "token");
     const std::string auth = con->get_request_header("Authorization");
     const std::string prefix = "Bearer ";
-    if (auth.compare(0, prefix.size(), prefix) == 0)
-      return constantTimeEquals(std::string_view(auth).substr(prefix.size()), options.viewer_token);
-    return false;
+    if (!presented && auth.compare(0, prefix.size(), prefix) == 0) presented = auth.substr(prefix.size());
+    return checkToken(presented, options.viewer_token, peerAddress(con), wait_s);
+  }
+
+  static std::string backoffText(double wait_s) {
+    return "too many failed tokens from this address: retry in " + std::to_string(int(std::ceil(wait_s))) + " s";
   }
 
   // Without a viewer token the data is open to whoever reaches the port, so a request must name
@@ -255,6 +313,10 @@ struct Hub::Impl {
   bool hostOk(const ConnPtr& con) const {
     return !options.viewer_token.empty() || hostAllowed(con->get_request_header("Host"), origins);
   }
+  // One Host header of the form host[:port], with or without a viewer token. WebSocket++ joins
+  // repeated headers with ", ", which the strict parse refuses.
+  static bool hostWellFormed(const ConnPtr& con) { return parseHostHeader(con->get_request_header("Host")).has_value(); }
+  static constexpr const char* kMalformedHost = "malformed Host header (one host[:port] expected)";
 
   bool onValidate(Hdl h) {
     ConnPtr con = ws.get_con_from_hdl(h);
@@ -267,9 +329,17 @@ struct Hub::Impl {
       return false;
     };
     if (stopping) return refuse(websocketpp::http::status_code::service_unavailable, "shutting down");
+    if (!hostWellFormed(con)) return refuse(websocketpp::http::status_code::bad_request, kMalformedHost);
     if (!hostOk(con)) return refuse(websocketpp::http::status_code::forbidden, "this Host is not allowed (DNS rebinding guard)");
-    if (!viewerAuthorised(con))
-      return refuse(websocketpp::http::status_code::unauthorized, "a valid viewer token is required (?token=)");
+    double wait_s = 0;
+    switch (viewerAuth(con, wait_s)) {
+      case Auth::Ok: break;
+      case Auth::Backoff:
+        con->replace_header("Retry-After", std::to_string(int(std::ceil(wait_s))));
+        return refuse(websocketpp::http::status_code::too_many_requests, backoffText(wait_s));
+      case Auth::Missing:
+      case Auth::Wrong: return refuse(websocketpp::http::status_code::unauthorized, "a valid viewer token is required (?token=)");
+    }
     const std::string origin = con->get_request_header("Origin");
     if (!origin.empty() && std::find(origins.begin(), origins.end(), origin) == origins.end())
       return refuse(websocketpp::http::status_code::forbidden, "origin '" + origin + "' is not allowed");
@@ -305,13 +375,27 @@ struct Hub::Impl {
       con->replace_header("Allow", "GET, HEAD");
       return reply(S::method_not_allowed, "text/plain", "only GET and HEAD are accepted\n");
     }
+    if (!hostWellFormed(con)) return reply(S::bad_request, "text/plain", std::string(kMalformedHost) + "\n");
     if (!hostOk(con)) return reply(S::forbidden, "text/plain", "this Host is not allowed (DNS rebinding guard)\n");
-    const bool private_path = path.rfind("/api/", 0) == 0 || path == "/metrics";
-    if (private_path && !viewerAuthorised(con))
-      return reply(S::unauthorized, "text/plain", "a valid viewer token is required (?token=)\n");
-    if (path == "/healthz") {
-      if (auto why = handler.unhealthyReason()) return reply(S::service_unavailable, "text/plain", *why + "\n");
-      return reply(S::ok, "text/plain", "ok\n");
+    // /healthz itself is public (a monitor needs no token); its details are not.
+    const bool verbose_health = path == "/api/health" || (path == "/healthz" && queryParam(target, "verbose").has_value());
+    const bool private_path = path.rfind("/api/", 0) == 0 || path == "/metrics" || verbose_health;
+    if (private_path) {
+      double wait_s = 0;
+      switch (viewerAuth(con, wait_s)) {
+        case Auth::Ok: break;
+        case Auth::Backoff:
+          con->replace_header("Retry-After", std::to_string(int(std::ceil(wait_s))));
+          return reply(S::too_many_requests, "text/plain", backoffText(wait_s) + "\n");
+        case Auth::Missing:
+        case Auth::Wrong: return reply(S::unauthorized, "text/plain", "a valid viewer token is required (?token=)\n");
+      }
+    }
+    if (path == "/healthz" || path == "/api/health") {
+      const HealthReply h = handler.health();
+      const S code = h.serving ? S::ok : S::service_unavailable;
+      if (verbose_health) return reply(code, "application/json", h.detail.dump());
+      return reply(code, "text/plain", h.summary + "\n");
     }
     if (path == "/metrics") {
       std::string text = handler.metrics();
@@ -319,6 +403,8 @@ struct Hub::Impl {
       return reply(S::ok, "text/plain; version=0.0.4; charset=utf-8", std::move(text));
     }
     if (path == "/api/session") return reply(S::ok, "application/json", handler.session().dump());
+    // The status message of the stream (docs/protocol.md) for scripts and monitoring, without "client".
+    if (path == "/api/status") return reply(S::ok, "application/json", handler.status().dump());
     if (path == "/api/mesh") {
       std::string mesh = handler.meshTopology();
       if (mesh.empty()) return reply(S::not_found, "application/json", "{\"error\":\"no rig is loaded\"}");
@@ -340,6 +426,7 @@ struct Hub::Impl {
   void onOpen(Hdl h) {
     Client c;
     c.con = ws.get_con_from_hdl(h);
+    c.address = peerAddress(c.con);
     c.tokens = options.message_burst;
     auto& client = clients.emplace(h, std::move(c)).first->second;
     counters.clients.store(clients.size());
@@ -429,8 +516,8 @@ struct Hub::Impl {
     c.sub = s;
     c.subscribed = true;
     c.decimation = 1;
-    if (s.rate_hz && options.source_rate_hz > 0)
-      c.decimation = std::max<std::uint64_t>(1, std::llround(options.source_rate_hz / *s.rate_hz));
+    if (s.rate_hz && source_rate_hz.load() > 0)
+      c.decimation = std::max<std::uint64_t>(1, std::llround(source_rate_hz.load() / *s.rate_hz));
     c.decimation_count = 0;
     c.slot.reset();
     c.mesh_keyframe = true;
@@ -440,7 +527,7 @@ struct Hub::Impl {
     if (s.mesh && handler.meshTopology().empty())
       sendError(c, protocol::ErrorCode::Unavailable, "subscribe: no rig is loaded, there is no mesh stream");
     if (s.bvh) {
-      const std::string header = handler.bvhHeader(options.source_rate_hz / double(c.decimation));
+      const std::string header = handler.bvhHeader(source_rate_hz.load() / double(c.decimation));
       if (header.empty()) sendError(c, protocol::ErrorCode::Unavailable, "subscribe: the bvh stream is not available");
       else sendText(c, header);
     }
@@ -448,7 +535,23 @@ struct Hub::Impl {
   }
 
   void command(Client& c, const protocol::CommandRequest& cmd) {
-    if (!options.control_token.empty() && !constantTimeEquals(cmd.token, options.control_token)) {
+    // A viewer token alone lets its holders watch, not command: without a control token there is
+    // no one the server may take commands from (docs/security.md).
+    if (commandsDisabled(options)) {
+      counters.protocol_errors.fetch_add(1);
+      sendText(c, protocol::makeNack(cmd.id, protocol::ErrorCode::Unauthorized, kCommandsDisabledText));
+      if (++c.unauthorized >= kUnauthorizedLimit) close(c, kClosePolicy, "repeated unauthorised commands");
+      return;
+    }
+    double wait_s = 0;
+    const Auth auth = options.control_token.empty() ? Auth::Ok
+                      : checkToken(cmd.token, options.control_token, c.address, wait_s);
+    if (auth == Auth::Backoff) {
+      counters.protocol_errors.fetch_add(1);
+      sendText(c, protocol::makeNack(cmd.id, protocol::ErrorCode::RateLimited, backoffText(wait_s)));
+      return;
+    }
+    if (auth != Auth::Ok) {
       counters.protocol_errors.fetch_add(1);
       sendText(c, protocol::makeNack(cmd.id, protocol::ErrorCode::Unauthorized, "a valid control token is required"));
       if (++c.unauthorized >= kUnauthorizedLimit) close(c, kClosePolicy, "repeated unauthorised commands");
@@ -461,7 +564,7 @@ struct Hub::Impl {
       broadcastStatus();
   }
 
-  double clientRate(const Client& c) const { return options.source_rate_hz / double(c.decimation); }
+  double clientRate(const Client& c) const { return source_rate_hz.load() / double(c.decimation); }
 
   void sendStatus(Client& c, const nlohmann::json& status) {
     protocol::ClientStatusInfo info{c.sent, c.skipped, c.subscribed ? clientRate(c) : 0.0};
@@ -538,8 +641,9 @@ struct Hub::Impl {
       if (!c.overloaded_since) c.overloaded_since = std::chrono::steady_clock::now();
       else if (secondsSince(*c.overloaded_since) > options.slow_close_s) {
         counters.slow_closes.fetch_add(1);
-        close(c, kCloseSlowConsumer, "slow consumer: frames queued for too long");
+        return close(c, kCloseSlowConsumer, "slow consumer: frames queued for too long");
       }
+      if (c.slot) armRetry();
       return;
     }
     c.overloaded_since.reset();
@@ -582,6 +686,7 @@ struct Hub::Impl {
     websocketpp::lib::error_code ec;
     ws.stop_listening(ec);
     tick_timer->cancel();
+    retry_timer->cancel();
     ping_timer->cancel();
     status_timer->cancel();
     for (auto& [h, c] : clients) close(c, kCloseGoingAway, "server shutting down");
@@ -607,9 +712,9 @@ struct Hub::Impl {
   }
 
   void appendMetrics(std::string& out) const {
+    PrometheusText text(out);
     const auto counter = [&](const char* name, const char* help, const char* type, std::uint64_t v) {
-      out += std::string("# HELP ") + name + " " + help + "\n# TYPE " + name + " " + type + "\n" +
-             name + " " + std::to_string(v) + "\n";
+      text.metric(name, help, type, v);
     };
     counter("emalive_clients", "Open WebSocket connections.", "gauge", counters.clients.load());
     counter("emalive_connections_total", "WebSocket connections accepted.", "counter", counters.connections_total.load());
@@ -622,6 +727,9 @@ struct Hub::Impl {
     counter("emalive_slow_client_closes_total", "Clients closed with 4000 (sustained overload).", "counter", counters.slow_closes.load());
     counter("emalive_protocol_errors_total", "Client messages answered with an error or a policy close.", "counter", counters.protocol_errors.load());
     counter("emalive_http_requests_total", "HTTP requests served.", "counter", counters.http_requests.load());
+    counter("emalive_auth_failures_total", "Wrong viewer or control tokens presented.", "counter", auth_backoff.failuresTotal());
+    counter("emalive_auth_backoff_refusals_total", "Token attempts refused unchecked while their address backs off.", "counter", auth_backoff.refusalsTotal());
+    counter("emalive_auth_backoff_addresses", "Addresses with failed tokens remembered.", "gauge", auth_backoff.addresses());
   }
 };
 
@@ -636,6 +744,10 @@ std::uint16_t Hub::port() const { return impl_->bound_port; }
 void Hub::publish(std::shared_ptr<const PublishedFrame> frame) {
   if (!impl_->started || impl_->stopping) return;
   impl_->enqueue(std::move(frame));
+}
+
+void Hub::setSourceRate(double rate_hz) {
+  if (rate_hz > 0) impl_->source_rate_hz = rate_hz;
 }
 
 void Hub::statusChanged() {

@@ -44,6 +44,9 @@ class Hub {
   void publish(std::shared_ptr<const PublishedFrame> frame);
   // Any thread: send a status message to status subscribers now (source or recording change).
   void statusChanged();
+  // Any thread: the source's rate changed (a network device told its rate once connected);
+  // per-client decimation and the BVH frame time of new subscriptions use it.
+  void setSourceRate(double rate_hz);
   // Stops accepting, closes every client with 1001, waits (bounded) for the closes, joins the
   // network thread. Idempotent; any thread but the network thread.
   void shutdown();

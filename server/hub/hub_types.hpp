@@ -33,6 +33,7 @@ struct HubOptions {
   std::size_t max_clients = 256;         // more WebSocket clients: HTTP 503
   double source_rate_hz = 200.0;         // for the per-client decimation
   int mesh_keyframe_interval = 30;
+  int realtime_priority = 0;             // SCHED_FIFO priority of the network thread (0: normal)
 };
 
 // One processed frame, encoded once for every client (t_sent is patched per client).
@@ -56,6 +57,18 @@ struct CommandOutcome {
   std::string error;
 };
 
+// True when the server takes no commands at all: a viewer token is set without a control token.
+inline bool commandsDisabled(const HubOptions& o) { return !o.viewer_token.empty() && o.control_token.empty(); }
+inline constexpr const char* kCommandsDisabledText =
+    "commands are disabled: this server has a viewer token but no control token (security.control_token)";
+
+// GET /healthz and /api/health (docs/protocol.md).
+struct HealthReply {
+  bool serving = true;   // 200, else 503
+  std::string summary;   // the /healthz body: "ok", "degraded: ...", or the reasons
+  nlohmann::json detail; // the /api/health body
+};
+
 // The daemon's side. Every call comes from the hub's network thread: keep them short and
 // thread-safe with respect to the daemon's own threads.
 class HubHandler {
@@ -65,7 +78,7 @@ class HubHandler {
   virtual std::string meshTopology() = 0;                    // /api/mesh body; empty: no rig
   virtual nlohmann::json status() = 0;                       // status without "client"
   virtual std::string metrics() = 0;                         // the daemon's /metrics lines
-  virtual std::optional<std::string> unhealthyReason() = 0;  // nullopt: healthy
+  virtual HealthReply health() = 0;
   virtual std::string bvhHeader(double frame_rate_hz) = 0;   // empty: no bvh stream
   virtual CommandOutcome command(const protocol::CommandRequest& command) = 0;
 };

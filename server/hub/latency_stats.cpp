@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "server/hub/prometheus_text.hpp"
+
 namespace emalive::server {
 
 void LatencyStats::record(double seconds) {
@@ -33,21 +35,20 @@ double LatencyStats::recentPercentile(double q) const {
 
 void LatencyStats::appendPrometheus(std::string& out, const std::string& name,
                                     const std::string& labels) const {
+  PrometheusText text(out);
   const std::string sep = labels.empty() ? "" : ",";
   std::uint64_t cumulative = 0;
-  char buf[64];
+  char le[64];
   for (std::size_t b = 0; b <= kBucketsS.size(); ++b) {
     cumulative += buckets_[b].load(std::memory_order_relaxed);
     if (b < kBucketsS.size())
-      std::snprintf(buf, sizeof buf, "%g", kBucketsS[b]);
+      std::snprintf(le, sizeof le, "%g", kBucketsS[b]);
     else
-      std::snprintf(buf, sizeof buf, "+Inf");
-    out += name + "_bucket{" + labels + sep + "le=\"" + buf + "\"} " + std::to_string(cumulative) + "\n";
+      std::snprintf(le, sizeof le, "+Inf");
+    text.sample(name + "_bucket", cumulative, labels + sep + "le=\"" + le + "\"");
   }
-  std::snprintf(buf, sizeof buf, "%.9f", double(sum_ns_.load()) * 1e-9);
-  out += name + "_sum" + (labels.empty() ? "" : "{" + labels + "}") + " " + buf + "\n";
-  out += name + "_count" + (labels.empty() ? "" : "{" + labels + "}") + " " +
-         std::to_string(cumulative) + "\n";
+  text.sample(name + "_sum", double(sum_ns_.load()) * 1e-9, labels);
+  text.sample(name + "_count", cumulative, labels);
 }
 
 }  // namespace emalive::server

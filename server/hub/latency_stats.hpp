@@ -14,8 +14,9 @@ namespace emalive::server {
 class LatencyStats {
  public:
   // Upper bounds of the histogram buckets, seconds (+Inf is implicit).
-  static constexpr std::array<double, 12> kBucketsS{50e-6, 100e-6, 200e-6, 500e-6, 1e-3, 2e-3,
-                                                    5e-3,  10e-3,  20e-3,  50e-3,  100e-3, 1.0};
+  // From 5 us: the cheapest processing stages (device poses, head correction) take microseconds.
+  static constexpr std::array<double, 15> kBucketsS{5e-6, 10e-6, 20e-6, 50e-6, 100e-6, 200e-6, 500e-6, 1e-3,
+                                                    2e-3, 5e-3, 10e-3, 20e-3, 50e-3, 100e-3, 1.0};
 
   void record(double seconds);
   // Percentile q in [0, 1] of the last kRecent samples, seconds; 0 when there are none.

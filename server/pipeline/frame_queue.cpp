@@ -5,7 +5,7 @@ namespace emalive::server {
 FrameQueue::FrameQueue(std::size_t capacity, OverflowPolicy policy)
     : ring_(capacity > 0 ? capacity : 1), policy_(policy) {}
 
-bool FrameQueue::push(const protocol::AmpFrame& frame) {
+bool FrameQueue::push(const protocol::Frame& frame) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (closed_) {
@@ -33,7 +33,7 @@ bool FrameQueue::push(const protocol::AmpFrame& frame) {
   return true;
 }
 
-bool FrameQueue::pop(protocol::AmpFrame& out, std::chrono::nanoseconds timeout) {
+bool FrameQueue::pop(protocol::Frame& out, std::chrono::nanoseconds timeout) {
   std::unique_lock<std::mutex> lock(mutex_);
   if (!cv_.wait_for(lock, timeout, [&] { return count_ > 0 || closed_; })) return false;
   if (count_ == 0) return false;

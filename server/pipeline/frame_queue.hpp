@@ -23,9 +23,9 @@ class FrameQueue {
   FrameQueue(std::size_t capacity, OverflowPolicy policy);
 
   // Never blocks beyond a short lock. Returns false if a frame was dropped.
-  bool push(const protocol::AmpFrame& frame);
+  bool push(const protocol::Frame& frame);
   // Waits up to timeout for a frame; false on timeout or when closed and empty.
-  bool pop(protocol::AmpFrame& out, std::chrono::nanoseconds timeout);
+  bool pop(protocol::Frame& out, std::chrono::nanoseconds timeout);
   // Ends waiting in pop(); push() after close() drops (and counts) the frame.
   void close();
 
@@ -38,7 +38,7 @@ class FrameQueue {
  private:
   mutable std::mutex mutex_;
   std::condition_variable cv_;
-  std::vector<protocol::AmpFrame> ring_;
+  std::vector<protocol::Frame> ring_;
   OverflowPolicy policy_;
   std::size_t head_ = 0;  // next to pop
   std::size_t count_ = 0;

@@ -12,11 +12,11 @@
 #include <stdexcept>
 
 #include "drivers/clock.hpp"
+#include "server/log/log.hpp"
 
 namespace emalive::server {
 namespace {
 
-constexpr std::size_t kSampleBytes = 4 * protocol::kAg500ValuesPerFrame;  // 288
 constexpr std::size_t kMaxStatusEvents = 1000;
 constexpr std::size_t kMaxGapEntries = 100000;
 
@@ -33,35 +33,25 @@ std::string utcNow() {
   return out;
 }
 
-// Writes all n bytes; false on an error (errno set). *done: the bytes written before it.
-bool writeAll(int fd, const std::uint8_t* p, std::size_t n, std::size_t* done = nullptr) {
-  std::size_t written = 0;
-  bool ok = true;
-  while (written < n) {
-    ssize_t w = ::write(fd, p + written, n - written);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      ok = false;
-      break;
-    }
-    written += static_cast<std::size_t>(w);
-  }
-  if (done) *done = written;
-  return ok;
-}
-
 }  // namespace
 
 int Recorder::nextSweepNumber(const std::filesystem::path& dir) {
   int best = 0;
   std::error_code ec;
-  static const std::regex name(R"((\d{4,})\.amp)");
+  static const std::regex name(R"((\d{4,})\.(amp|pos|json))");
   for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
     std::smatch m;
     std::string f = e.path().filename().string();
     if (std::regex_match(f, m, name)) best = std::max(best, std::stoi(m[1]));
   }
   return best + 1;
+}
+
+std::optional<FrameShape> Recorder::shapeOf(const drivers::FrameSource& source) {
+  const std::optional<protocol::FrameKind> kind = source.frameKind();
+  if (!kind) return std::nullopt;
+  const drivers::SourceDevice d = source.device();
+  return FrameShape{*kind, d.sensors, d.transmitters, false};
 }
 
 Recorder::Recorder(RecorderOptions options)
@@ -74,24 +64,55 @@ void Recorder::setCountersProvider(std::function<drivers::SourceCounters()> prov
   counters_provider_ = std::move(provider);
 }
 
+void Recorder::setRateProvider(std::function<double()> provider) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  rate_provider_ = std::move(provider);
+}
+
+double Recorder::rateNow() const {
+  std::function<double()> provider;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    provider = rate_provider_;
+  }
+  const double r = provider ? provider() : 0.0;
+  return r > 0 ? r : options_.rate_hz;
+}
+
+std::filesystem::path Recorder::dataPath() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return data_path_.empty() ? stem_ : data_path_;
+}
+
+bool Recorder::openFiles(const FrameShape& shape) {
+  try {
+    auto files = std::make_unique<RecordingFiles>(stem_, shape, rateNow());
+    std::lock_guard<std::mutex> lock(mutex_);
+    data_path_ = files->primaryPath();
+    files_ = std::move(files);
+    return true;
+  } catch (const std::exception& e) {
+    fail(e.what());
+    return false;
+  }
+}
+
 void Recorder::start() {
   std::error_code ec;
   std::filesystem::create_directories(options_.dir, ec);
   if (ec) throw std::runtime_error("cannot create " + options_.dir.string() + ": " + ec.message());
   char name[16];
   std::snprintf(name, sizeof name, "%04d", nextSweepNumber(options_.dir));
-  amp_path_ = options_.dir / (std::string(name) + ".amp");
+  stem_ = options_.dir / name;
   json_path_ = options_.dir / (std::string(name) + ".json");
-  fd_ = ::open(amp_path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw std::runtime_error("cannot create " + amp_path_.string() + ": " + std::strerror(errno));
   start_time_utc_ = utcNow();
   start_steady_ns_ = drivers::steadyNowNs();
+  // The sidecar first: it reserves the number (exclusively), also before the data files exist.
+  writeSidecar(false, true);
+  if (!error_.empty()) throw std::runtime_error(error_);
+  if (options_.shape && !openFiles(*options_.shape)) throw std::runtime_error(error_);
   writeSidecar(false);
-  if (!error_.empty()) {
-    ::close(fd_);
-    fd_ = -1;
-    throw std::runtime_error(error_);
-  }
+  if (!error_.empty()) throw std::runtime_error(error_);
   started_ = true;
   writer_ = std::thread([this] { writerLoop(); });
 }
@@ -105,11 +126,10 @@ void Recorder::stop() {
   }
   queue_.close();
   writer_.join();
-  ::close(fd_);
-  fd_ = -1;
+  files_.reset();
 }
 
-void Recorder::onFrame(const protocol::AmpFrame& frame) { queue_.push(frame); }
+void Recorder::onFrame(const protocol::Frame& frame) { queue_.push(frame); }
 
 void Recorder::onStatus(const drivers::SourceStatus& status) {
   std::lock_guard<std::mutex> lock(mutex_);
@@ -138,7 +158,7 @@ void Recorder::fail(const std::string& what) {
 void Recorder::writerLoop() {
   using Clock = std::chrono::steady_clock;
   auto next_sync = Clock::now() + options_.sync_interval;
-  protocol::AmpFrame f;
+  protocol::Frame f;
   for (;;) {
     auto now = Clock::now();
     auto wait = next_sync > now ? next_sync - now : Clock::duration::zero();
@@ -160,15 +180,23 @@ void Recorder::writerLoop() {
   syncNow(true);
 }
 
-void Recorder::append(const protocol::AmpFrame& frame) {
-  if (write_failed_) return;  // the file ends at the failure; later frames are not recorded
-  std::uint8_t sample[kSampleBytes];
-  for (int i = 0; i < protocol::kAg500ValuesPerFrame; ++i) {
-    std::uint32_t bits;
-    std::memcpy(&bits, &frame.amp[i], 4);
-    for (int b = 0; b < 4; ++b) sample[4 * i + b] = static_cast<std::uint8_t>(bits >> (8 * b));
+void Recorder::append(const protocol::Frame& frame) {
+  if (write_failed_) return;  // the files end at the failure; later frames are not recorded
+  const FrameShape shape = FrameShape::of(frame);
+  if (!files_ && !openFiles(shape)) {
+    write_failed_ = true;
+    logging::logf(logging::Level::Error, "recorder: %s", error().c_str());
+    return;
   }
-  pending_.insert(pending_.end(), sample, sample + kSampleBytes);
+  if (!(shape == files_->shape())) {
+    flushPending();
+    write_failed_ = true;
+    fail("frame " + std::to_string(frame.seq) + ": the source now delivers " + shape.describe() +
+         ", the recording holds " + files_->shape().describe() + "; recording stopped (start a new one)");
+    logging::logf(logging::Level::Error, "recorder: %s", error().c_str());
+    return;
+  }
+  files_->append(frame);
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!have_frame_) {
@@ -189,41 +217,33 @@ void Recorder::append(const protocol::AmpFrame& frame) {
     last_t_received_ns_ = frame.t_received_ns;
     ++stats_.frames_written;
   }
-  // Keep the write buffer bounded between syncs (whole samples only, so the file always is).
-  // pending_ and fd_ belong to the writer thread: no lock needed.
-  if (pending_.size() >= 256 * kSampleBytes) flushPending();
+  // Keep the write buffers bounded between syncs (whole samples only, so the files always are).
+  if (files_->pendingSamples() >= 256) flushPending();
 }
 
 void Recorder::flushPending() {
-  if (pending_.empty() || write_failed_) return pending_.clear();
-  std::size_t done = 0;
-  const bool ok = writeAll(fd_, pending_.data(), pending_.size(), &done);
-  const int err = errno;
-  samples_on_disk_ += done / kSampleBytes;
-  pending_.clear();
-  if (ok) return;
-  // Disk full, file size limit, I/O error: keep the whole samples that made it, cut a partly
-  // written one off so that the file stays readable, and stop writing. The error names the
-  // file and the cause.
-  const std::string why = std::strerror(err);
+  if (!files_ || write_failed_) return;
+  const std::string error = files_->flush();
+  if (error.empty()) return;
   write_failed_ = true;
-  const bool cut = ::ftruncate(fd_, static_cast<off_t>(samples_on_disk_ * kSampleBytes)) == 0;
+  const std::uint64_t kept = files_->samplesOnDisk();
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    stats_.frames_written = samples_on_disk_;
-    nlohmann::json kept = nlohmann::json::array();
+    stats_.frames_written = kept;
+    nlohmann::json still = nlohmann::json::array();
     for (auto& g : gaps_)
-      if (g["sample"].get<std::uint64_t>() < samples_on_disk_) kept.push_back(std::move(g));
-    gaps_ = std::move(kept);
+      if (g["sample"].get<std::uint64_t>() < kept) still.push_back(std::move(g));
+    gaps_ = std::move(still);
   }
-  fail("write " + amp_path_.string() + ": " + why + "; recording stopped after " + std::to_string(samples_on_disk_) +
-       " frames" + (cut ? "" : " (could not cut the partial sample off)"));
-  std::fprintf(stderr, "emalive recorder: %s\n", error().c_str());
+  fail(error + "; recording stopped after " + std::to_string(kept) + " frames");
+  logging::logf(logging::Level::Error, "recorder: %s", this->error().c_str());
 }
 
 void Recorder::syncNow(bool complete) {
   flushPending();
-  if (::fsync(fd_) != 0) fail("fsync " + amp_path_.string() + ": " + std::strerror(errno));
+  if (files_) {
+    if (const std::string e = files_->sync(); !e.empty()) fail(e);
+  }
   {
     std::lock_guard<std::mutex> lock(mutex_);
     stats_.frames_synced = stats_.frames_written;
@@ -232,23 +252,30 @@ void Recorder::syncNow(bool complete) {
   writeSidecar(complete);
 }
 
-void Recorder::writeSidecar(bool complete) {
+void Recorder::writeSidecar(bool complete, bool exclusive) {
   std::function<drivers::SourceCounters()> provider;
   nlohmann::json j;
+  const double rate_hz = rateNow();
   {
     std::lock_guard<std::mutex> lock(mutex_);
     provider = counters_provider_;
     j["format"] = "emalive-recording-1";
-    j["amp_file"] = amp_path_.filename().string();
     j["source"] = options_.source;
     j["start_time_utc"] = start_time_utc_;
-    j["rate_hz"] = options_.rate_hz;
-    j["layout"] = {{"format", "AG500 amp"},
-                   {"channels", protocol::kAg500Channels},
-                   {"transmitters", protocol::kAg500Transmitters},
-                   {"values_per_sample", protocol::kAg500ValuesPerFrame},
-                   {"value_type", "float32 little-endian"},
-                   {"index", "6 * channel + transmitter"}};
+    j["rate_hz"] = rate_hz;
+    if (files_) {
+      // "files" and "layouts" name every file; amp_file / pos_file / layout (the main file's)
+      // are kept for readers of the first version of this sidecar.
+      const nlohmann::json d = files_->describe();
+      j["files"] = d["files"];
+      j["layouts"] = d["layouts"];
+      j["shape"] = d["shape"];
+      if (d["files"].contains("amp")) j["amp_file"] = d["files"]["amp"];
+      if (d["files"].contains("pos")) j["pos_file"] = d["files"]["pos"];
+      j["layout"] = d["layouts"].contains("pos") ? d["layouts"]["pos"] : d["layouts"]["amp"];
+    } else {
+      j["files"] = nullptr;  // created at the first frame
+    }
     j["complete"] = complete;
     j["frames"] = stats_.frames_synced;
     if (have_frame_) {
@@ -280,9 +307,18 @@ void Recorder::writeSidecar(bool complete) {
   tmp += ".tmp";
   int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return fail("create " + tmp.string() + ": " + std::strerror(errno));
-  bool ok = writeAll(fd, reinterpret_cast<const std::uint8_t*>(text.data()), text.size()) && ::fsync(fd) == 0;
+  bool ok = writeFully(fd, reinterpret_cast<const std::uint8_t*>(text.data()), text.size()) && ::fsync(fd) == 0;
   ::close(fd);
   if (!ok) return fail("write " + tmp.string() + ": " + std::strerror(errno));
+  if (exclusive) {
+    // The first sidecar reserves the sweep number: link() fails if the name exists, and a reader
+    // never sees the file empty.
+    const bool linked = ::link(tmp.c_str(), json_path_.c_str()) == 0;
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    if (!linked) fail("cannot create " + json_path_.string() + ": " + std::strerror(err));
+    return;
+  }
   std::error_code ec;
   std::filesystem::rename(tmp, json_path_, ec);
   if (ec) fail("rename " + tmp.string() + ": " + ec.message());

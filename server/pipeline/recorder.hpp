@@ -1,7 +1,13 @@
 #pragma once
-// Records a frame source to disk: the raw amplitudes as an AG500 .amp sweep (DIR/0001.amp,
-// 0002.amp, ...: the next free number) plus a JSON sidecar of the same name (0001.json: source,
-// start time, rate, layout, sequence numbers and the gaps in them, counters, status changes).
+// Records a frame source to disk, losslessly: every frame it delivered, as the sweep files of
+// the field (RecordingFiles: AG500/AG50x .amp for amplitudes, AG50x .pos for device poses, the
+// frame log NNNN.frames for sequence numbers, timestamps, device counters and rotations) under
+// the next free number (DIR/0001.*, 0002.*, ...), plus a JSON sidecar of the same name
+// (0001.json: source, start time, rate, files and layouts, sequence numbers and the gaps in
+// them, counters, status changes). The files are made for the source's frame shape: given in
+// the options when the source knows it before its first frame, else taken from the first frame
+// (network devices). A frame of another shape (a device reconfigured behind a reconnect) ends
+// the recording with an error that says so: one recording holds one shape.
 //
 // Threads: the Recorder is a FrameSink. onFrame() (the source's thread) only pushes into a
 // bounded queue (DropNewest, counted), so a slow disk never stalls acquisition. Its own writer
@@ -12,12 +18,15 @@
 // cuts the .amp back to its last whole sample, stops writing, and is reported by error(), in
 // the sidecar ("error") and on stderr, naming the file and the cause.
 //
-// Gaps are not filled: sample i of the .amp is the i-th frame received; the sidecar lists each
-// sequence jump with the sample index where it happened, so times can be rebuilt.
+// Gaps are not filled: sample i of every file is the i-th frame received; the sidecar lists each
+// sequence jump with the sample index where it happened, and the frame log has every frame's
+// sequence number and timestamps.
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
+#include <optional>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -27,6 +36,7 @@
 
 #include "drivers/frame_source.hpp"
 #include "server/pipeline/frame_queue.hpp"
+#include "server/pipeline/recording_files.hpp"
 
 namespace emalive::server {
 
@@ -34,12 +44,15 @@ struct RecorderOptions {
   std::filesystem::path dir;              // created if missing
   std::string source;                     // the source URI, for the sidecar
   double rate_hz = protocol::kAg500RateHz;
+  // The frames' shape, when known before the first frame (files are then created at start);
+  // nullopt: from the first frame.
+  std::optional<FrameShape> shape = FrameShape{};
   std::size_t queue_frames = 2000;        // 10 s at 200 Hz
   std::chrono::milliseconds sync_interval{1000};
 };
 
 struct RecorderStats {
-  std::uint64_t frames_written = 0;   // samples in the .amp file (synced or not)
+  std::uint64_t frames_written = 0;   // samples in the files (synced or not)
   std::uint64_t frames_synced = 0;    // samples known to be on disk
   std::uint64_t frames_dropped = 0;   // lost to queue overflow
   std::uint64_t gaps = 0;             // sequence jumps seen by the recorder
@@ -62,42 +75,57 @@ class Recorder : public drivers::FrameSink {
 
   // Optional: a function the writer calls at each sync to include the source's counters.
   void setCountersProvider(std::function<drivers::SourceCounters()> provider);
+  // Optional: the source's rate when the files are created at the first frame (a network
+  // device knows it only once connected) and for the sidecar; options.rate_hz otherwise.
+  void setRateProvider(std::function<double()> provider);
 
-  void onFrame(const protocol::AmpFrame& frame) override;
+  void onFrame(const protocol::Frame& frame) override;
   void onStatus(const drivers::SourceStatus& status) override;
 
   RecorderStats stats() const;
   std::string error() const;  // first write error, empty if none
-  const std::filesystem::path& ampPath() const { return amp_path_; }
+  // The main data file (NNNN.amp for amplitudes, NNNN.pos for poses); DIR/NNNN until the
+  // first frame of a source whose shape was not known at start. Any thread after start().
+  std::filesystem::path dataPath() const;
+  const std::filesystem::path& stemPath() const { return stem_; }
   const std::filesystem::path& sidecarPath() const { return json_path_; }
 
-  // The next free sweep number in dir (1 if none): one more than the largest NNNN.amp.
+  // The next free sweep number in dir (1 if none): one more than the largest NNNN of an .amp,
+  // .pos or .json there.
   static int nextSweepNumber(const std::filesystem::path& dir);
+  // The shape of the frames a source will deliver, when it knows it before its first frame
+  // (replay, synth, serial, USB); nullopt for network devices (RecorderOptions::shape).
+  static std::optional<FrameShape> shapeOf(const drivers::FrameSource& source);
 
  private:
   void writerLoop();
-  void append(const protocol::AmpFrame& frame);
-  // Writes pending_; on a write error truncates to the last whole sample and stops recording.
+  void append(const protocol::Frame& frame);
+  // Writes the buffered samples; on a write error the files are cut back to their last whole
+  // sample and recording stops.
   void flushPending();
+  // Creates the files for this shape (writer thread, or start()); false (and error_) on failure.
+  bool openFiles(const FrameShape& shape);
   void syncNow(bool complete);
-  void writeSidecar(bool complete);
+  // exclusive: create the sidecar, failing if it exists (start()).
+  void writeSidecar(bool complete, bool exclusive = false);
   void fail(const std::string& what);
 
   RecorderOptions options_;
   FrameQueue queue_;
-  std::filesystem::path amp_path_, json_path_;
-  int fd_ = -1;
+  std::filesystem::path stem_, json_path_;
+  std::unique_ptr<RecordingFiles> files_;  // writer thread (and start()); the path under mutex_
+  std::filesystem::path data_path_;        // under mutex_
   std::thread writer_;
   bool started_ = false;
   bool stopped_ = false;
   std::function<drivers::SourceCounters()> counters_provider_;
+  std::function<double()> rate_provider_;
+  double rateNow() const;
 
   // Writer thread state (stats_ and error_ also read by others, under mutex_).
   mutable std::mutex mutex_;
   RecorderStats stats_;
   std::string error_;
-  std::vector<std::uint8_t> pending_;  // whole samples not yet written
-  std::uint64_t samples_on_disk_ = 0;  // whole samples written successfully
   bool write_failed_ = false;          // after a write error nothing more is written
   bool have_frame_ = false;
   std::uint64_t first_seq_ = 0, last_seq_ = 0;

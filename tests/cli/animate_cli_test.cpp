@@ -137,6 +137,18 @@ double maxDistanceToRest_mm(const protocol::Mesh& m) {
   return worst;
 }
 
+// The default rig without its collision pass, written into `dir`: its pushes are not continuous
+// in the coil positions (issue 5), which makes the frames' offsets nearly full-rank, so no small
+// basis meets 0.05 mm with it (docs/animate.md); without it K ≈ 16–32 does.
+std::string rigWithoutCollision(const std::filesystem::path& dir) {
+  nlohmann::json rig = json::parse(slurp(sourceDir() / "config/rigs/mngu0.json"));
+  if (rig.contains("collision")) rig["collision"]["enabled"] = false;
+  for (auto& [key, file] : rig["meshes"].items())
+    file = (sourceDir() / "config/rigs" / file.get<std::string>()).lexically_normal().string();
+  std::ofstream(dir / "rig.json") << rig.dump();
+  return (dir / "rig.json").string();
+}
+
 // One simulated 2 s mngu0 session (200 Hz, head drift) shared by the tests.
 class AnimateCli : public ::testing::Test {
  protected:
@@ -155,63 +167,188 @@ class AnimateCli : public ::testing::Test {
 };
 TempDir* AnimateCli::dir_ = nullptr;
 
-TEST_F(AnimateCli, PosToGlbHasOneMorphTargetPerFrameAtItsTimeStamp) {
-  const auto out = tmp_ / "s.glb";
-  const CliResult r = runEmalive(tmp_.path(), {"animate", session("0001.truth.pos"), out.string(), "--bind-samples", "1"});
-  ASSERT_EQ(r.code, 0) << r.err;
+// The tongue of frame f as the .glb defines it: base + Σ_t weights[f][t] · target_t (glTF
+// metres), returned in mm in the head frame (head (x, y, z) = glTF (z, x, y)).
+struct GlbTongue {
+  std::vector<float> base, weights;
+  std::vector<std::vector<float>> targets;
+  std::size_t vertices() const { return base.size() / 3; }
+  std::array<double, 3> vertexMm(std::size_t f, std::size_t i) const {
+    std::array<double, 3> g{base[3 * i], base[3 * i + 1], base[3 * i + 2]};
+    for (std::size_t t = 0; t < targets.size(); ++t)
+      for (int k = 0; k < 3; ++k) g[k] += double(weights[f * targets.size() + t]) * targets[t][3 * i + k];
+    return {g[2] * 1e3, g[0] * 1e3, g[1] * 1e3};
+  }
+};
+
+GlbTongue glbTongue(const Glb& g) {
+  GlbTongue t;
+  const json& prim = g.doc["meshes"][0]["primitives"][0];
+  t.base = g.accessor<float>(prim["attributes"]["POSITION"].get<int>());
+  for (const json& target : prim["targets"]) t.targets.push_back(g.accessor<float>(target["POSITION"].get<int>()));
+  const json& anim = g.doc["animations"][0];
+  for (const json& c : anim["channels"])
+    if (c["target"]["path"] == "weights") t.weights = g.accessor<float>(anim["samplers"][c["sampler"].get<int>()]["output"].get<int>());
+  return t;
+}
+
+// The worst vertex distance (mm) between a .glb frame and the exact mesh of that frame.
+double worstFrameError_mm(const GlbTongue& t, std::size_t f, const protocol::Mesh& exact) {
+  EXPECT_EQ(exact.positions.size(), t.vertices());
+  double worst = 0;
+  for (std::size_t i = 0; i < t.vertices() && i < exact.positions.size(); ++i) {
+    const auto p = t.vertexMm(f, i);
+    double d2 = 0;
+    for (int k = 0; k < 3; ++k) d2 += (p[k] - exact.positions[i][k]) * (p[k] - exact.positions[i][k]);
+    worst = std::max(worst, std::sqrt(d2));
+  }
+  return worst;
+}
+
+// The bound of the morph basis plus float32 rounding (glTF metres, PLY millimetres: ~1e-5 mm).
+constexpr double kBasisBoundMm = 0.05 + 1e-4;
+
+// Renders the session to .glb and to PLY with the rig `rig_args`, checks the .glb's structure and
+// every frame against the exact PLY frames; returns {worst error measured, worst error reported}.
+std::pair<double, double> checkGlbAgainstExactFrames(const std::filesystem::path& tmp, const std::string& pos,
+                                                     const std::vector<std::string>& rig_args) {
+  const auto out = tmp / "s.glb";
+  const auto seq = tmp / "seq";
+  std::vector<std::string> args = {"animate", pos, out.string(), "--bind-samples", "1"};
+  args.insert(args.end(), rig_args.begin(), rig_args.end());
+  const CliResult r = runEmalive(tmp, args);
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("morph basis: mean + "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("worst vertex error"), std::string::npos) << r.err;
+  args[2] = seq.string() + "/";
+  EXPECT_EQ(runEmalive(tmp, args).code, 0);
   const Glb g = readGlb(out);
   const json& d = g.doc;
   EXPECT_EQ(d["asset"]["version"], "2.0");
   EXPECT_EQ(d["asset"]["generator"].get<std::string>().rfind("emalive", 0), 0u);
   EXPECT_FALSE(d["scenes"][0]["name"].get<std::string>().empty());
-  ASSERT_EQ(d["nodes"].size(), 3u);
+  EXPECT_EQ(d["nodes"].size(), 3u);
+  if (d["nodes"].size() != 3u) return {1e9, 0};
   EXPECT_EQ(d["nodes"][0]["name"], "tongue");
   EXPECT_EQ(d["nodes"][1]["name"], "maxilla");
   EXPECT_EQ(d["nodes"][2]["name"], "mandible");
 
   // 400 samples at 200 Hz, default --rate 50: every 4th sample, 100 frames, last at 1.98 s.
-  const json& prim = d["meshes"][0]["primitives"][0];
-  const std::size_t frames = prim["targets"].size();
-  EXPECT_EQ(frames, 100u);
-  EXPECT_EQ(d["meshes"][0]["extras"]["targetNames"].size(), frames);
   const json& anim = d["animations"][0];
   const int time_acc = anim["samplers"][0]["input"].get<int>();
   const std::vector<float> times = g.accessor<float>(time_acc);
-  ASSERT_EQ(times.size(), frames);
+  const std::size_t frames = times.size();
+  EXPECT_EQ(frames, 100u);
   for (std::size_t f = 0; f < frames; ++f) EXPECT_NEAR(times[f], f * 4 / 200.0, 1e-6) << f;
   EXPECT_NEAR(d["accessors"][time_acc]["max"][0].get<double>(), 1.98, 1e-6);
   for (const json& s : anim["samplers"]) EXPECT_EQ(s["input"], time_acc);
 
-  // Weights of frame f are e_f: frame f is exactly target f at its time stamp.
-  int weights_acc = -1;
-  for (const json& c : anim["channels"])
-    if (c["target"]["path"] == "weights") weights_acc = anim["samplers"][c["sampler"].get<int>()]["output"].get<int>();
-  ASSERT_GE(weights_acc, 0);
-  const std::vector<float> w = g.accessor<float>(weights_acc);
-  ASSERT_EQ(w.size(), frames * frames);
-  for (std::size_t f = 0; f < frames; f += 17)
-    for (std::size_t t = 0; t < frames; ++t) EXPECT_EQ(w[f * frames + t], f == t ? 1.0f : 0.0f);
+  // A small basis: the mean (weight 1 in every frame) and K components, K as the extras say.
+  const GlbTongue t = glbTongue(g);
+  const json& extras = d["meshes"][0]["extras"];
+  const std::size_t targets = t.targets.size();
+  EXPECT_GE(targets, 2u);
+  EXPECT_EQ(extras["targetNames"].size(), targets);
+  EXPECT_EQ(extras["targetNames"][0], "mean");
+  EXPECT_EQ(extras["components"].get<std::size_t>(), targets - 1);
+  EXPECT_EQ(t.weights.size(), frames * targets);
+  if (t.weights.size() != frames * targets) return {1e9, 0};
+  for (std::size_t f = 0; f < frames; ++f) EXPECT_EQ(t.weights[f * targets], 1.0f) << f;
 
   // Base = the rig's bind-pose tongue in metres, glTF axes (x left, y up, z front = head y, z, x).
   const auto& rest = restTongue();
-  const std::vector<float> base = g.accessor<float>(prim["attributes"]["POSITION"].get<int>());
-  ASSERT_EQ(base.size(), static_cast<std::size_t>(rest.vertexCount()) * 3);
+  EXPECT_EQ(t.base.size(), static_cast<std::size_t>(rest.vertexCount()) * 3);
   for (Eigen::Index i = 0; i < rest.positions_mm.cols(); i += 97) {
-    EXPECT_NEAR(base[3 * i + 0], rest.positions_mm(1, i) * 1e-3, 1e-7);
-    EXPECT_NEAR(base[3 * i + 1], rest.positions_mm(2, i) * 1e-3, 1e-7);
-    EXPECT_NEAR(base[3 * i + 2], rest.positions_mm(0, i) * 1e-3, 1e-7);
+    EXPECT_NEAR(t.base[3 * i + 0], rest.positions_mm(1, i) * 1e-3, 1e-7);
+    EXPECT_NEAR(t.base[3 * i + 1], rest.positions_mm(2, i) * 1e-3, 1e-7);
+    EXPECT_NEAR(t.base[3 * i + 2], rest.positions_mm(0, i) * 1e-3, 1e-7);
   }
-  // Bound to sample 0: frame 0 is the rest mesh; later frames move the tongue by millimetres.
-  double first = 0, most = 0;
-  for (std::size_t f = 0; f < frames; ++f) {
-    const std::vector<float> delta = g.accessor<float>(prim["targets"][f]["POSITION"].get<int>());
-    double m = 0;
-    for (float v : delta) m = std::max(m, double(std::abs(v)));
-    if (f == 0) first = m;
-    most = std::max(most, m);
+  // Every frame within the bound of the exact rig output (the PLY sequence); bound to sample 0,
+  // frame 0 is the rest mesh, later frames move the tongue by millimetres.
+  const auto rows = readFramesCsv(seq / "frames.csv");
+  EXPECT_EQ(rows.size(), frames);
+  double worst = 0, most = 0;
+  for (std::size_t f = 0; f < frames && f < rows.size(); ++f) {
+    const protocol::Mesh exact = protocol::readMeshFile(seq / rows[f].file);
+    worst = std::max(worst, worstFrameError_mm(t, f, exact));
+    if (f == 0) {
+      EXPECT_LT(maxDistanceToRest_mm(exact), 1e-3);
+    }
+    most = std::max(most, maxDistanceToRest_mm(exact));
   }
-  EXPECT_LT(first, 1e-6);  // < 1 µm
-  EXPECT_GT(most, 1e-3);   // > 1 mm
+  EXPECT_GT(most, 1.0);
+  const double reported = extras["max_error_mm"].get<double>();
+  // What it reports is what it does (up to float32 rounding); a miss of the bound is said.
+  EXPECT_NEAR(worst, reported, 1e-3);
+  if (reported > 0.05) {
+    EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
+  }
+  return {worst, reported};
+}
+
+TEST_F(AnimateCli, PosToGlbReconstructsEveryFrameWithinTheBoundAtItsTimeStamp) {
+  const auto [worst, reported] =
+      checkGlbAgainstExactFrames(tmp_.path(), session("0001.truth.pos"), {"--rig", rigWithoutCollision(tmp_.path())});
+  EXPECT_LE(worst, kBasisBoundMm);
+  EXPECT_LE(reported, 0.05);
+  const std::size_t targets = readGlb(tmp_ / "s.glb").doc["meshes"][0]["primitives"][0]["targets"].size();
+  EXPECT_LT(targets, 40u);  // of 100 frames
+}
+
+TEST_F(AnimateCli, WithTheCollisionPassTheReportedErrorIsTheTrueOne) {
+  // The default rig (collision on): whatever K it takes, the reported worst error is measured.
+  const auto [worst, reported] = checkGlbAgainstExactFrames(tmp_.path(), session("0001.truth.pos"), {});
+  EXPECT_GT(worst, 0.0);
+  EXPECT_GT(reported, 0.0);
+}
+
+
+
+TEST_F(AnimateCli, ATighterBoundNeedsMoreComponents) {
+  const auto loose = tmp_ / "loose.glb", tight = tmp_ / "tight.glb";
+  const std::string rig = rigWithoutCollision(tmp_.path());
+  ASSERT_EQ(runEmalive(tmp_.path(), {"animate", session("0001.truth.pos"), loose.string(), "--rig", rig, "--max-error-mm", "0.2"}).code, 0);
+  ASSERT_EQ(runEmalive(tmp_.path(), {"animate", session("0001.truth.pos"), tight.string(), "--rig", rig, "--max-error-mm", "0.01"}).code, 0);
+  const json a = readGlb(loose).doc["meshes"][0]["extras"], b = readGlb(tight).doc["meshes"][0]["extras"];
+  EXPECT_LT(a["components"].get<int>(), b["components"].get<int>());
+  EXPECT_LE(a["max_error_mm"].get<double>(), 0.2);
+  EXPECT_LE(b["max_error_mm"].get<double>(), 0.01);
+  // A cap that cannot meet the bound: written, and said so.
+  const CliResult r = runEmalive(tmp_.path(), {"animate", session("0001.truth.pos"), (tmp_ / "cap.glb").string(), "--rig",
+                                               rig, "--max-error-mm", "0.01", "--max-components", "2"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning"), std::string::npos) << r.err;
+  EXPECT_EQ(readGlb(tmp_ / "cap.glb").doc["meshes"][0]["extras"]["components"], 2);
+}
+
+TEST(AnimateGlbSize, GrowsLinearlyWithTheSession) {
+  // 10 s and 20 s at the default 50 Hz: 500 and 1000 frames. One target per frame made the
+  // second ~4× the first (frames² weights); the basis keeps it near 2× at most. (The rig
+  // without collision: the basis meets the bound, in 3 passes.)
+  TempDir tmp;
+  const std::string rig = rigWithoutCollision(tmp.path());
+  std::map<int, std::uintmax_t> bytes;
+  std::map<int, std::size_t> targets;
+  for (int seconds : {10, 20}) {
+    const auto dir = tmp / ("s" + std::to_string(seconds));
+    ASSERT_EQ(runEmalive(tmp.path(), {"simulate", dir.string(), "--seconds", std::to_string(seconds), "--seed", "7"}).code, 0);
+    const auto glb = tmp / ("s" + std::to_string(seconds) + ".glb");
+    const CliResult r = runEmalive(tmp.path(), {"animate", (dir / "0001.truth.pos").string(), glb.string(), "--rig", rig});
+    ASSERT_EQ(r.code, 0) << r.err;
+    bytes[seconds] = std::filesystem::file_size(glb);
+    const Glb g = readGlb(glb);
+    targets[seconds] = g.doc["meshes"][0]["primitives"][0]["targets"].size();
+    EXPECT_LE(g.doc["meshes"][0]["extras"]["max_error_mm"].get<double>(), 0.05);
+  }
+  EXPECT_LT(double(bytes[20]), 2.2 * double(bytes[10])) << bytes[10] << " -> " << bytes[20];
+  // The whole difference is explained by the layout: 24 bytes per vertex per target, and per
+  // frame one weight per target, a time stamp and a mandible pose (3 + 4 floats), plus the
+  // JSON of the extra targets' accessors (< 400 bytes each).
+  const double v = restTongue().vertexCount();
+  auto predicted = [&](int seconds) { return targets[seconds] * 24 * v + 50.0 * seconds * (4.0 * targets[seconds] + 32); };
+  const double targets_added = std::abs(double(targets[20]) - double(targets[10]));
+  EXPECT_NEAR(double(bytes[20]) - double(bytes[10]), predicted(20) - predicted(10), 400 * targets_added + 4096)
+      << bytes[10] << " -> " << bytes[20] << " bytes, " << targets[10] << " -> " << targets[20] << " targets";
 }
 
 TEST_F(AnimateCli, AmpToPlySequenceCoversEverySampleAndStartsAtTheBindPose) {
@@ -249,12 +386,7 @@ TEST_F(AnimateCli, AmpAndItsTruthGiveNearlyTheSameTongue) {
   // hinge for both (fitted to 2 s of noisy solved jaw positions it may not be fitted at all), and
   // the default rig without its collision pass, whose pushes are not continuous in the coil
   // positions (0.15 mm apart coils gave tongues up to 5.6 mm apart; reported on issue 5).
-  nlohmann::json rig = json::parse(slurp(sourceDir() / "config/rigs/mngu0.json"));
-  if (rig.contains("collision")) rig["collision"]["enabled"] = false;
-  for (auto& [key, file] : rig["meshes"].items())
-    file = (sourceDir() / "config/rigs" / file.get<std::string>()).lexically_normal().string();
-  std::ofstream(tmp_ / "rig.json") << rig.dump();
-  const std::string rig_file = (tmp_ / "rig.json").string();
+  const std::string rig_file = rigWithoutCollision(tmp_.path());
   const CliResult a = runEmalive(tmp_.path(), {"animate", session("0001.amp"), (tmp_ / "a").string() + "/", "--rate", "20",
                                         "--no-hinge-fit", "--rig", rig_file});
   ASSERT_EQ(a.code, 0) << a.err;
@@ -316,22 +448,28 @@ TEST_F(AnimateCli, ThreeJsGltfLoaderPlaysTheAnimation) {
   EXPECT_EQ(out["meshes"]["tongue"]["vertices"], v);
   EXPECT_EQ(out["meshes"]["tongue"]["normals"], v);
   EXPECT_EQ(out["meshes"]["tongue"]["triangles"], restTongue().triangleCount());
-  EXPECT_EQ(out["meshes"]["tongue"]["morph_targets"], 50);
-  EXPECT_EQ(out["meshes"]["tongue"]["morph_normals"], 50);
+  const std::size_t targets = readGlb(glb).doc["meshes"][0]["primitives"][0]["targets"].size();
+  EXPECT_EQ(out["meshes"]["tongue"]["morph_targets"], targets);
+  EXPECT_EQ(out["meshes"]["tongue"]["morph_normals"], targets);
   EXPECT_EQ(out["meshes"]["mandible"]["morph_targets"], 0);
   EXPECT_GT(out["meshes"]["maxilla"]["vertices"].get<int>(), 0);
   ASSERT_EQ(out["animations"].size(), 1u);
   EXPECT_NEAR(out["animations"][0]["duration"].get<double>(), rows.back().time_s, 1e-6);
-  EXPECT_NEAR(out["influence_of_frame"].get<double>(), 1.0, 1e-6);
-  EXPECT_NEAR(out["influence_sum"].get<double>(), 1.0, 1e-6);
-  // three.js's morphed vertices at the frame's time = the PLY frame (mm, head frame).
+  EXPECT_NEAR(out["influence_of_mean"].get<double>(), 1.0, 1e-6);  // target 0, weight 1 throughout
+  // three.js's morphed vertices at the frame's time = the PLY frame (mm, head frame) within the
+  // basis's bound, every vertex.
   const protocol::Mesh m = protocol::readMeshFile(seq / rows[frame].file);
-  for (int i = 0; i < 3; ++i) {
-    const auto& p = out["tongue_vertices"][i];
-    EXPECT_NEAR(p[0].get<double>() * 1e3, m.positions[i][1], 1e-3);
-    EXPECT_NEAR(p[1].get<double>() * 1e3, m.positions[i][2], 1e-3);
-    EXPECT_NEAR(p[2].get<double>() * 1e3, m.positions[i][0], 1e-3);
+  const json& p = out["tongue_vertices"];
+  ASSERT_EQ(p.size(), 3 * m.positions.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < m.positions.size(); ++i) {
+    const double dx = p[3 * i + 0].get<double>() * 1e3 - m.positions[i][1];
+    const double dy = p[3 * i + 1].get<double>() * 1e3 - m.positions[i][2];
+    const double dz = p[3 * i + 2].get<double>() * 1e3 - m.positions[i][0];
+    worst = std::max(worst, std::sqrt(dx * dx + dy * dy + dz * dz));
   }
+  // Within the bound, or within what the summary reported when the bound was missed.
+  EXPECT_LE(worst, std::max(0.05, readGlb(glb).doc["meshes"][0]["extras"]["max_error_mm"].get<double>()) + 1e-4);
 }
 
 TEST_F(AnimateCli, BlenderImportsTheGlb) {
@@ -362,7 +500,8 @@ TEST_F(AnimateCli, BlenderImportsTheGlb) {
   }
   ASSERT_EQ(objects.count("tongue"), 1u) << text;
   EXPECT_EQ(objects["tongue"].first, restTongue().vertexCount()) << text;
-  EXPECT_EQ(objects["tongue"].second, 20) << text;  // 2 s at 10 Hz
+  // One shape key per morph target (the mean and the basis).
+  EXPECT_EQ(objects["tongue"].second, static_cast<int>(readGlb(glb).doc["meshes"][0]["primitives"][0]["targets"].size())) << text;
   EXPECT_EQ(objects.count("mandible"), 1u) << text;
   EXPECT_EQ(objects.count("maxilla"), 1u) << text;
   ASSERT_GT(fps, 0) << text;

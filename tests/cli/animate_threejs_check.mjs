@@ -1,8 +1,9 @@
 // Loads an animated .glb written by `emalive animate` with three.js's own GLTFLoader (no DOM:
 // GLTFLoader.parse on an ArrayBuffer) and prints one JSON object: the scene's name, every mesh's
-// vertex count and morph target count, the animation's name, duration and tracks, and the tongue's
-// vertex 0..2 positions (glTF metres, morph targets applied on the CPU) at the time of frame FRAME
-// after the AnimationMixer has set the influences.
+// vertex count and morph target count, the animation's name, duration and tracks, the mean
+// target's influence, and every tongue vertex position (glTF metres, flattened x y z ..., morph
+// targets applied on the CPU as three.js's shader does) at the time of frame FRAME after the
+// AnimationMixer has set the influences.
 // Usage: node animate_threejs_check.mjs THREE_DIR FILE.glb FRAME TIME_S
 import fs from 'fs';
 import path from 'path';
@@ -42,7 +43,7 @@ mixer.setTime(Number(timeText));
 const g = tongue.geometry;
 const w = tongue.morphTargetInfluences;
 const vertices = [];
-for (let i = 0; i < 3; ++i) {
+for (let i = 0; i < g.attributes.position.count; ++i) {
   const p = [g.attributes.position.getX(i), g.attributes.position.getY(i), g.attributes.position.getZ(i)];
   for (let t = 0; t < w.length; ++t) {
     if (w[t] === 0) continue;
@@ -51,11 +52,10 @@ for (let i = 0; i < 3; ++i) {
     p[1] += w[t] * d.getY(i);
     p[2] += w[t] * d.getZ(i);
   }
-  vertices.push(p);
+  vertices.push(...p);
 }
 out.frame = Number(frameText);
-out.influence_of_frame = w[Number(frameText)];
-out.influence_sum = w.reduce((a, b) => a + b, 0);
+out.influence_of_mean = w[0];
 out.tongue_vertices = vertices;
 out.relative = g.morphTargetsRelative;
 const jaw = meshes.mandible;

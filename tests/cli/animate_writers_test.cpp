@@ -1,10 +1,11 @@
-// The writers behind `emalive animate` (protocol/anim/): the GLB container and its morph/node
-// animation on a tiny mesh, read back byte by byte; the mesh sequence folder and its index;
+// The writers behind `emalive animate` (protocol/anim/): the GLB container, its morph targets,
+// weights and node animation on a tiny mesh, read back byte by byte; the mesh sequence folder and its index;
 // inconsistent input rejected.
 #include <gtest/gtest.h>
 
 #include <cstring>
 #include <fstream>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -37,12 +38,25 @@ protocol::GlbMesh tetra(const std::string& name) {
   return m;
 }
 
-// Frame f moves vertex 3 up by f cm; normals stay.
-void frameOf(std::size_t f, std::vector<std::array<float, 3>>& pos, std::vector<std::array<float, 3>>& nrm) {
-  const protocol::GlbMesh m = tetra("t");
-  pos = m.positions;
-  nrm = m.normals;
-  pos[3][2] += 0.01f * static_cast<float>(f);
+// A tetrahedron animation: target "lift" moves vertex 3 up by 1 cm, target "tilt" turns its
+// normal; frame f has weights (0.5 f, 1 - f).
+GlbAnimation tetraAnimation(std::vector<double> times) {
+  GlbAnimation a;
+  a.times_s = std::move(times);
+  a.morph_base = tetra("tongue");
+  protocol::GlbMorphTarget lift{"lift", std::vector<std::array<float, 3>>(4, {0, 0, 0}),
+                                std::vector<std::array<float, 3>>(4, {0, 0, 0})};
+  lift.positions[3][2] = 0.01f;
+  protocol::GlbMorphTarget tilt = lift;
+  tilt.name = "tilt";
+  tilt.positions[3][2] = 0;
+  tilt.normals[3] = {0.1f, 0, 0};
+  a.morph_targets = {lift, tilt};
+  for (std::size_t f = 0; f < a.times_s.size(); ++f) {
+    a.morph_weights.push_back(0.5f * static_cast<float>(f));
+    a.morph_weights.push_back(1.0f - static_cast<float>(f));
+  }
+  return a;
 }
 
 struct Parsed {
@@ -70,9 +84,8 @@ Parsed parse(const std::string& bytes) {
 
 TEST(GlbWriter, MorphTargetsAndNodeChannelsShareTheTimeStamps) {
   TempDir dir;
-  GlbAnimation a;
-  a.times_s = {0.0, 0.02, 0.04};
-  a.morph_base = tetra("tongue");
+  GlbAnimation a = tetraAnimation({0.0, 0.02, 0.04});
+  a.morph_extras = {{"components", 1}, {"max_error_mm", 0.01}};
   protocol::GlbRigidNode jaw{tetra("mandible"), {}};
   for (int f = 0; f < 3; ++f) {
     protocol::GlbPose p;
@@ -83,7 +96,7 @@ TEST(GlbWriter, MorphTargetsAndNodeChannelsShareTheTimeStamps) {
   a.rigid.push_back(jaw);
   a.rigid.push_back({tetra("maxilla"), {}});
   const auto path = (dir / "a.glb").string();
-  const std::uint64_t bytes = protocol::writeAnimatedGlb(path, a, frameOf);
+  const std::uint64_t bytes = protocol::writeAnimatedGlb(path, a);
   const std::string file = slurp(path);
   ASSERT_EQ(bytes, file.size());
   EXPECT_EQ(file.size() % 4, 0u);
@@ -94,19 +107,36 @@ TEST(GlbWriter, MorphTargetsAndNodeChannelsShareTheTimeStamps) {
   EXPECT_EQ(d["nodes"][1]["name"], "mandible");
   EXPECT_FALSE(d["nodes"][2].contains("translation"));  // static node
   const json& prim = d["meshes"][0]["primitives"][0];
-  ASSERT_EQ(prim["targets"].size(), 3u);
-  // Target 2: vertex 3 moved by 2 cm in z (the float32 difference frame - base); min/max given.
-  const std::vector<float> t2 = p.floats(prim["targets"][2]["POSITION"].get<int>());
-  const float moved = (1.0f + 0.01f * 2.0f) - 1.0f;
-  EXPECT_EQ(t2[11], moved);
-  EXPECT_EQ(d["accessors"][prim["targets"][2]["POSITION"].get<int>()]["max"][2].get<float>(), moved);
-  for (int i = 0; i < 11; ++i) EXPECT_EQ(t2[i], 0.0f);
+  ASSERT_EQ(prim["targets"].size(), 2u);
+  EXPECT_EQ(d["meshes"][0]["extras"]["targetNames"], json({"lift", "tilt"}));
+  EXPECT_EQ(d["meshes"][0]["extras"]["max_error_mm"], 0.01);
+  // Target 0: vertex 3 moved by 1 cm in z; min/max given. Target 1: vertex 3's normal tilted.
+  const std::vector<float> t0 = p.floats(prim["targets"][0]["POSITION"].get<int>());
+  EXPECT_EQ(t0[11], 0.01f);
+  for (int i = 0; i < 11; ++i) EXPECT_EQ(t0[i], 0.0f);
+  EXPECT_EQ(d["accessors"][prim["targets"][0]["POSITION"].get<int>()]["max"][2].get<float>(), 0.01f);
+  EXPECT_EQ(d["accessors"][prim["targets"][0]["POSITION"].get<int>()]["min"][2].get<float>(), 0.0f);
+  EXPECT_EQ(p.floats(prim["targets"][1]["NORMAL"].get<int>())[9], 0.1f);
+  // Every accessor has a bufferView of its own (no byteStride needed), 4-byte aligned.
+  std::set<int> views;
+  for (const json& acc : d["accessors"]) EXPECT_TRUE(views.insert(acc["bufferView"].get<int>()).second);
+  for (const json& v : d["bufferViews"]) {
+    EXPECT_EQ(v["byteOffset"].get<std::size_t>() % 4, 0u);
+    EXPECT_FALSE(v.contains("byteStride"));
+  }
   const json& anim = d["animations"][0];
   ASSERT_EQ(anim["samplers"].size(), 3u);
   const int input = anim["samplers"][0]["input"].get<int>();
   for (const json& s : anim["samplers"]) EXPECT_EQ(s["input"].get<int>(), input);
   const std::vector<float> times = p.floats(input);
   EXPECT_EQ(times, (std::vector<float>{0.0f, 0.02f, 0.04f}));
+  // The weights: frames × targets, frame-major.
+  for (const json& c : anim["channels"]) {
+    if (c["target"]["path"] == "weights") {
+      EXPECT_EQ(p.floats(anim["samplers"][c["sampler"].get<int>()]["output"].get<int>()),
+                (std::vector<float>{0.0f, 1.0f, 0.5f, 0.0f, 1.0f, -1.0f}));
+    }
+  }
   // Rotation kept on one hemisphere: (0,0,0,-1) written as (0,0,0,1).
   for (const json& c : anim["channels"])
     if (c["target"]["path"] == "rotation") {
@@ -119,19 +149,34 @@ TEST(GlbWriter, MorphTargetsAndNodeChannelsShareTheTimeStamps) {
 TEST(GlbWriter, RejectsInconsistentAnimations) {
   TempDir dir;
   const auto path = (dir / "bad.glb").string();
-  GlbAnimation a;
-  a.morph_base = tetra("tongue");
-  EXPECT_THROW(protocol::writeAnimatedGlb(path, a, frameOf), std::invalid_argument);  // no frames
-  a.times_s = {0.0, 0.0};
-  EXPECT_THROW(protocol::writeAnimatedGlb(path, a, frameOf), std::invalid_argument);  // not increasing
-  a.times_s = {0.0, 0.1};
+  auto rejects = [&](const GlbAnimation& a, const std::string& what) {
+    try {
+      protocol::writeAnimatedGlb(path, a);
+      ADD_FAILURE() << "accepted: " << what;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  rejects(tetraAnimation({}), "no frames");
+  rejects(tetraAnimation({0.0, 0.0}), "strictly increasing");
+  GlbAnimation a = tetraAnimation({0.0, 0.1});
   a.morph_base.normals.pop_back();
-  EXPECT_THROW(protocol::writeAnimatedGlb(path, a, frameOf), std::invalid_argument);
-  a.morph_base = tetra("tongue");
+  rejects(a, "one normal per vertex");
+  a = tetraAnimation({0.0, 0.1});
+  a.morph_targets[1].positions.pop_back();
+  rejects(a, "morph target 'tilt'");
+  a = tetraAnimation({0.0, 0.1});
+  a.morph_weights.pop_back();
+  rejects(a, "frames × targets = 4");
+  a = tetraAnimation({0.0, 0.1});
+  a.morph_targets.clear();
+  a.morph_weights.clear();
+  rejects(a, "at least one morph target");
+  a = tetraAnimation({0.0, 0.1});
   a.rigid.push_back({tetra("mandible"), {protocol::GlbPose{}}});  // one pose for two frames
-  EXPECT_THROW(protocol::writeAnimatedGlb(path, a, frameOf), std::invalid_argument);
+  rejects(a, "one pose per frame");
   a.rigid.clear();
-  EXPECT_THROW(protocol::writeAnimatedGlb((dir / "no/such/dir/x.glb").string(), a, frameOf), protocol::FormatError);
+  EXPECT_THROW(protocol::writeAnimatedGlb((dir / "no/such/dir/x.glb").string(), a), protocol::FormatError);
 }
 
 TEST(MeshSequenceWriter, OneFilePerFrameAndAnIndex) {

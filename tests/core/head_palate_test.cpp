@@ -92,6 +92,16 @@ TEST(PalateJson, RoundTripsTheContour) {
   } catch (const LayoutError& e) {
     EXPECT_NE(std::string(e.what()).find("p.json: points_mm[1]"), std::string::npos);
   }
+  // The channel is an index 0..23 (the fuzzer's 1.4e12 was undefined behaviour as an int).
+  for (const char* sensor : {"1.4e12", "-1", "24", "2.5"}) {
+    try {
+      palateFromJson(std::string(R"({"format":"emalive-palate","sensor":)") + sensor + R"(,"points_mm":[[1,2,3],[1,2,4]]})",
+                     "p.json");
+      FAIL() << sensor;
+    } catch (const LayoutError& e) {
+      EXPECT_NE(std::string(e.what()).find("p.json: sensor"), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 
 #include "server/core/model/orientation.hpp"
 #include "server/core/solve/cramer_rao.hpp"
@@ -78,6 +79,59 @@ TEST_F(SolverTracker, AmplitudesThatFitNothingAreFailedWithoutPose) {
   EXPECT_TRUE(hasPose(r.status));
   EXPECT_TRUE(r.global_search);
   EXPECT_LT((r.pose.p_mm - p).norm(), 1e-6);
+}
+
+// Issue 14: garbage amplitudes ran the global search on every sample of every channel. A channel
+// that keeps failing backs off (every 2nd, 4th, ... up to every 64th sample) and still finds a
+// returning coil within search_backoff_max_interval samples.
+TEST_F(SolverTracker, AChannelThatKeepsFailingBacksOffItsSearchesAndFindsAReturningCoilInBoundedTime) {
+  ChannelTracker tracker(search_, model_, options_);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  const int n = 4000;  // 20 s at 200 Hz
+  int searches = 0, failed = 0;
+  for (int i = 0; i < n; ++i) {
+    Vec6 a;
+    for (int k = 0; k < 6; ++k) a[k] = u(rng);
+    const SolveSummary r = tracker.solve(a);
+    searches += r.global_search ? 1 : 0;
+    failed += r.status == SolveStatus::Failed ? 1 : 0;
+    EXPECT_FALSE(hasPose(r.status)) << "sample " << i << " rms " << r.rms;
+  }
+  EXPECT_EQ(failed, n) << "every garbage sample is failed, searched or not";
+  // search_backoff_after searches, then intervals 2, 4, ..., 64 (6 of them, 126 samples), then
+  // one per 64 samples.
+  const int expected = options_.search_backoff_after + 6 + (n - options_.search_backoff_after - 126) / 64;
+  EXPECT_NEAR(searches, expected, 2) << "global searches in " << n << " samples of garbage";
+  // The coil comes back: at most search_backoff_max_interval samples until it has a pose.
+  const Vec3 p(10, -25, 20);
+  int found_after = -1;
+  for (int i = 0; i < 2 * options_.search_backoff_max_interval && found_after < 0; ++i) {
+    const SolveSummary r = tracker.solve(model_.amplitudes(p, Vec3(0, 0.6, 0.8)));
+    if (hasPose(r.status)) {
+      found_after = i + 1;
+      EXPECT_LT((r.pose.p_mm - p).norm(), 1e-6);
+    }
+  }
+  EXPECT_GE(found_after, 1);
+  EXPECT_LE(found_after, options_.search_backoff_max_interval);
+  RecordProperty("samples_to_recover", found_after);
+  // A track found resets the backoff: the next loss searches at once.
+  Vec6 zero_fit;
+  zero_fit << 2.0, 2.0, 2.0, 2.0, 2.0, 2.0;
+  tracker.reset();
+  EXPECT_TRUE(tracker.solve(zero_fit).global_search);
+}
+
+TEST_F(SolverTracker, BackoffCanBeTurnedOff) {
+  SolverOptions o = options_;
+  o.search_backoff_after = 0;
+  ChannelTracker tracker(search_, model_, o);
+  Vec6 garbage;
+  garbage << 2.0, 2.0, 2.0, 2.0, 2.0, 2.0;
+  for (int i = 0; i < 50; ++i) EXPECT_TRUE(tracker.solve(garbage).global_search) << i;
+  o.search_backoff_max_interval = 0;
+  EXPECT_NE(o.validate().find("search_backoff_max_interval"), std::string::npos);
 }
 
 TEST_F(SolverTracker, TracksThroughThePolesWithoutSticking) {

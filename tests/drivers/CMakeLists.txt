@@ -4,7 +4,7 @@ emalive_add_test(link_codec_test SOURCES link_decoder_test.cpp LIBS emalive_prot
 emalive_add_test(drivers_test
   SOURCES source_uri_test.cpp replay_source_test.cpp synth_source_test.cpp serial_source_test.cpp
   LIBS emalive_drivers util LABELS threaded)
-emalive_add_test(pipeline_test SOURCES frame_queue_test.cpp recorder_test.cpp LIBS emalive_pipeline LABELS threaded)
+emalive_add_test(pipeline_test SOURCES frame_queue_test.cpp recorder_test.cpp recorder_poses_test.cpp LIBS emalive_pipeline LABELS threaded)
 # USB under umockdev: libumockdev-preload linked in (--no-as-needed) as libusb's tests do, so no
 # wrapper is needed.
 if(TARGET PkgConfig::UMOCKDEV)
@@ -16,3 +16,6 @@ endif()
 # End-to-end tests through the `emalive` binary (fake-device, record).
 emalive_add_test(record_cli_test SOURCES record_cli_test.cpp LIBS emalive_protocol nlohmann_json::nlohmann_json LABELS threaded)
 add_dependencies(record_cli_test emalive)
+# The network devices (cs5, RTC3D): protocol codecs, clients against the fake devices over loopback.
+include(${CMAKE_CURRENT_SOURCE_DIR}/cs5.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/rtc3d.cmake OPTIONAL)

@@ -18,8 +18,8 @@
 namespace emalive::test {
 
 // Frame seq with amplitudes that identify it: value i = seq + i / 100, some negative.
-inline protocol::AmpFrame makeFrame(std::uint64_t seq) {
-  protocol::AmpFrame f;
+inline protocol::Frame makeFrame(std::uint64_t seq) {
+  protocol::Frame f;
   f.seq = seq;
   f.t_device_s = static_cast<double>(seq) / 200.0;
   for (int i = 0; i < protocol::kAg500ValuesPerFrame; ++i)
@@ -29,10 +29,11 @@ inline protocol::AmpFrame makeFrame(std::uint64_t seq) {
 }
 
 // Writes frames' amplitudes as an AG500 .amp file (72 float32 LE per sample).
-inline void writeAg500Amp(const std::filesystem::path& path, const std::vector<protocol::AmpFrame>& frames) {
+inline void writeAg500Amp(const std::filesystem::path& path, const std::vector<protocol::Frame>& frames) {
   std::ofstream out(path, std::ios::binary);
   for (const auto& f : frames)
-    for (float v : f.amp) {
+    for (int i = 0; i < protocol::kAg500ValuesPerFrame; ++i) {
+      const float v = f.amp[static_cast<std::size_t>(i)];
       std::uint32_t bits;
       std::memcpy(&bits, &v, 4);
       char b[4] = {static_cast<char>(bits), static_cast<char>(bits >> 8), static_cast<char>(bits >> 16),
@@ -49,7 +50,7 @@ inline std::vector<char> readBytes(const std::filesystem::path& path) {
 // Collects frames and status changes; tests wait on predicates over them.
 class CollectingSink : public drivers::FrameSink {
  public:
-  void onFrame(const protocol::AmpFrame& f) override {
+  void onFrame(const protocol::Frame& f) override {
     std::lock_guard<std::mutex> lock(mutex_);
     frames_.push_back(f);
     if (on_frame_) on_frame_(f);
@@ -62,7 +63,7 @@ class CollectingSink : public drivers::FrameSink {
   }
   // Waits until pred(frames, statuses) holds or timeout passes (a hang guard, not a check of
   // speed). Returns pred's final value.
-  bool waitFor(const std::function<bool(const std::vector<protocol::AmpFrame>&,
+  bool waitFor(const std::function<bool(const std::vector<protocol::Frame>&,
                                         const std::vector<drivers::SourceStatus>&)>& pred,
                std::chrono::milliseconds timeout = std::chrono::seconds(30)) {
     std::unique_lock<std::mutex> lock(mutex_);
@@ -77,7 +78,7 @@ class CollectingSink : public drivers::FrameSink {
       return false;
     }, timeout);
   }
-  std::vector<protocol::AmpFrame> frames() {
+  std::vector<protocol::Frame> frames() {
     std::lock_guard<std::mutex> lock(mutex_);
     return frames_;
   }
@@ -86,7 +87,7 @@ class CollectingSink : public drivers::FrameSink {
     return statuses_;
   }
   // Called under the sink's lock for each frame (source thread).
-  void setOnFrame(std::function<void(const protocol::AmpFrame&)> f) {
+  void setOnFrame(std::function<void(const protocol::Frame&)> f) {
     std::lock_guard<std::mutex> lock(mutex_);
     on_frame_ = std::move(f);
   }
@@ -94,9 +95,9 @@ class CollectingSink : public drivers::FrameSink {
  private:
   std::mutex mutex_;
   std::condition_variable cv_;
-  std::vector<protocol::AmpFrame> frames_;
+  std::vector<protocol::Frame> frames_;
   std::vector<drivers::SourceStatus> statuses_;
-  std::function<void(const protocol::AmpFrame&)> on_frame_;
+  std::function<void(const protocol::Frame&)> on_frame_;
 };
 
 // A clock that never waits: sleepUntil(t) jumps to t plus a deterministic "late wake-up" of up

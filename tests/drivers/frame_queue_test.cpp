@@ -13,7 +13,7 @@ using std::chrono::milliseconds;
 
 std::vector<std::uint64_t> drain(FrameQueue& q) {
   std::vector<std::uint64_t> out;
-  protocol::AmpFrame f;
+  protocol::Frame f;
   while (q.pop(f, milliseconds(0))) out.push_back(f.seq);
   return out;
 }
@@ -38,7 +38,7 @@ TEST(FrameQueue, DropOldestKeepsTheFreshestFrames) {
 
 TEST(FrameQueue, PopTimesOutWhenEmptyAndCloseWakesAWaiter) {
   FrameQueue q(2, OverflowPolicy::DropNewest);
-  protocol::AmpFrame f;
+  protocol::Frame f;
   EXPECT_FALSE(q.pop(f, milliseconds(1)));
   std::thread waiter([&] { EXPECT_FALSE(q.pop(f, std::chrono::hours(1))); });
   q.close();
@@ -52,7 +52,7 @@ TEST(FrameQueue, HandsFramesAcrossThreadsInOrder) {
   const std::uint64_t n = 20000;
   std::vector<std::uint64_t> got;
   std::thread consumer([&] {
-    protocol::AmpFrame f;
+    protocol::Frame f;
     while (got.size() + q.dropped() < n)
       if (q.pop(f, milliseconds(10))) got.push_back(f.seq);
   });

@@ -21,17 +21,17 @@ std::vector<std::uint8_t> encodeRange(std::uint64_t first, std::uint64_t count) 
 }
 
 struct Collected {
-  std::vector<AmpFrame> frames;
+  std::vector<Frame> frames;
   LinkDecoder::FrameCallback cb() {
-    return [this](const AmpFrame& f) { frames.push_back(f); };
+    return [this](const Frame& f) { frames.push_back(f); };
   }
 };
 
-void expectSameFrame(const AmpFrame& got, const AmpFrame& want) {
+void expectSameFrame(const Frame& got, const Frame& want) {
   EXPECT_EQ(got.seq, want.seq);
   EXPECT_DOUBLE_EQ(got.t_device_s, want.t_device_s);
   EXPECT_EQ(got.valid_mask, want.valid_mask);
-  EXPECT_EQ(std::memcmp(got.amp.data(), want.amp.data(), sizeof got.amp), 0) << "seq " << want.seq;
+  EXPECT_EQ(std::memcmp(got.amp.data(), want.amp.data(), 4 * protocol::kAg500ValuesPerFrame), 0) << "seq " << want.seq;
 }
 
 TEST(LinkCrc, MatchesTheStandardCheckValue) {
@@ -40,7 +40,7 @@ TEST(LinkCrc, MatchesTheStandardCheckValue) {
 }
 
 TEST(LinkEncoder, LaysOutTheDocumentedBytes) {
-  AmpFrame f = makeFrame(0x01020304);
+  Frame f = makeFrame(0x01020304);
   f.t_device_s = 1.5;
   f.valid_mask = 0x0ABC;
   f.amp[0] = 1.0f;  // 0x3F800000

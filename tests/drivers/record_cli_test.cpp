@@ -27,7 +27,7 @@ nlohmann::json readJson(const std::filesystem::path& p) {
 }
 
 std::filesystem::path writeSourceFile(const TempDir& dir, std::uint64_t frames) {
-  std::vector<protocol::AmpFrame> v;
+  std::vector<protocol::Frame> v;
   for (std::uint64_t s = 0; s < frames; ++s) v.push_back(makeFrame(s * 7 + 3));
   auto path = dir / "source.amp";
   writeAg500Amp(path, v);
@@ -193,14 +193,14 @@ TEST(FakeDeviceCli, CorruptedBytesNeverYieldACorruptFrame) {
   int fd = ::open(pty->c_str(), O_RDWR | O_NOCTTY);
   ASSERT_GE(fd, 0);
   protocol::link::LinkDecoder decoder;
-  std::vector<protocol::AmpFrame> frames;
+  std::vector<protocol::Frame> frames;
   std::uint8_t buf[4096];
   for (;;) {  // until the device closes its end (EIO) after the last frame
     pollfd p{fd, POLLIN, 0};
     if (poll(&p, 1, 30000) <= 0) break;
     ssize_t r = ::read(fd, buf, sizeof buf);
     if (r <= 0) break;
-    decoder.feed(buf, static_cast<std::size_t>(r), 0, [&](const protocol::AmpFrame& f) { frames.push_back(f); });
+    decoder.feed(buf, static_cast<std::size_t>(r), 0, [&](const protocol::Frame& f) { frames.push_back(f); });
   }
   ::close(fd);
   ASSERT_EQ(device.wait(), std::optional<int>(0)) << slurp(dir / "device.err");

@@ -34,8 +34,8 @@ TEST(Recorder, WritesRawSamplesAndASidecarWithTheGaps) {
     return c;
   });
   rec.start();
-  EXPECT_EQ(rec.ampPath(), dir / "session" / "0001.amp");
-  std::vector<protocol::AmpFrame> sent;
+  EXPECT_EQ(rec.dataPath(), dir / "session" / "0001.amp");
+  std::vector<protocol::Frame> sent;
   for (std::uint64_t s = 0; s < 300; ++s) {
     if (s >= 100 && s < 105) continue;  // lost on the way
     sent.push_back(test::makeFrame(s));
@@ -44,7 +44,7 @@ TEST(Recorder, WritesRawSamplesAndASidecarWithTheGaps) {
   rec.onStatus({drivers::SourceState::Stalled, "no frame for 200 ms"});
   rec.stop();
   EXPECT_TRUE(rec.error().empty()) << rec.error();
-  std::vector<char> bytes = test::readBytes(rec.ampPath());
+  std::vector<char> bytes = test::readBytes(rec.dataPath());
   ASSERT_EQ(bytes.size(), sent.size() * 288);
   for (std::size_t i = 0; i < sent.size(); ++i)
     ASSERT_EQ(std::memcmp(bytes.data() + 288 * i, sent[i].amp.data(), 288), 0) << "sample " << i;
@@ -73,13 +73,15 @@ TEST(Recorder, NumbersANewSweepAfterTheExistingOnes) {
   test::TempDir dir;
   std::ofstream(dir / "0001.amp").put('x');
   std::ofstream(dir / "0007.amp").put('x');
-  std::ofstream(dir / "0009.pos").put('x');
+  std::ofstream(dir / "0009.txt").put('x');  // not a sweep
+  EXPECT_EQ(Recorder::nextSweepNumber(dir.path()), 8);
+  std::ofstream(dir / "0007.pos").put('x');  // a sweep's positions share its number
   EXPECT_EQ(Recorder::nextSweepNumber(dir.path()), 8);
   Recorder rec(optionsIn(dir.path()));
   rec.start();
   rec.stop();
-  EXPECT_EQ(rec.ampPath().filename(), "0008.amp");
-  EXPECT_EQ(std::filesystem::file_size(rec.ampPath()), 0u);
+  EXPECT_EQ(rec.dataPath().filename(), "0008.amp");
+  EXPECT_EQ(std::filesystem::file_size(rec.dataPath()), 0u);
   EXPECT_EQ(readJson(rec.sidecarPath())["frames"], 0);
 }
 
@@ -101,7 +103,7 @@ TEST(Recorder, PutsDataOnDiskOnTheSyncCadenceWhileRunning) {
     }
   }
   ASSERT_TRUE(synced);
-  EXPECT_EQ(std::filesystem::file_size(rec.ampPath()), 10u * 288);
+  EXPECT_EQ(std::filesystem::file_size(rec.dataPath()), 10u * 288);
   EXPECT_EQ(readJson(rec.sidecarPath())["complete"], false);
   EXPECT_EQ(rec.stats().frames_synced, 10u);
   rec.stop();
@@ -119,7 +121,7 @@ TEST(Recorder, EveryFrameIsEitherWrittenOrCountedAsDropped) {
   rec.stop();
   RecorderStats st = rec.stats();
   EXPECT_EQ(st.frames_written + st.frames_dropped, n);
-  EXPECT_EQ(std::filesystem::file_size(rec.ampPath()), st.frames_written * 288);
+  EXPECT_EQ(std::filesystem::file_size(rec.dataPath()), st.frames_written * 288);
   nlohmann::json j = readJson(rec.sidecarPath());
   std::uint64_t missing = 0;
   for (const auto& g : j["gaps"]) missing += g["missing"].get<std::uint64_t>();

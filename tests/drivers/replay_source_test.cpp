@@ -17,8 +17,8 @@ using test::CollectingSink;
 using test::FakeClock;
 using test::makeFrame;
 
-std::vector<protocol::AmpFrame> frames(std::uint64_t n) {
-  std::vector<protocol::AmpFrame> v;
+std::vector<protocol::Frame> frames(std::uint64_t n) {
+  std::vector<protocol::Frame> v;
   for (std::uint64_t s = 0; s < n; ++s) v.push_back(makeFrame(s));
   return v;
 }
@@ -67,11 +67,11 @@ TEST(ReplaySource, PacesFrameKAtT0PlusKOverRateWithoutDriftOverAnHour) {
   std::condition_variable cv;
   bool done = false;
   struct TimingSink : FrameSink {
-    std::function<void(const protocol::AmpFrame&)> f;
-    void onFrame(const protocol::AmpFrame& x) override { f(x); }
+    std::function<void(const protocol::Frame&)> f;
+    void onFrame(const protocol::Frame& x) override { f(x); }
     void onStatus(const SourceStatus&) override {}
   } ts;
-  ts.f = [&](const protocol::AmpFrame& x) {
+  ts.f = [&](const protocol::Frame& x) {
     std::lock_guard<std::mutex> lock(m);
     if (emitted.size() <= hour) emitted.push_back(x.t_received_ns);
     if (emitted.size() == hour + 1) {
@@ -221,21 +221,27 @@ void writeAg50xAmp(const std::filesystem::path& p, int channels, int samples) {
       }
 }
 
-TEST(ReplaySource, MapsAg50xChannelsAndTransmittersOntoTheAg500Frame) {
+TEST(ReplaySource, DeliversAg50xAmplitudesWithTheFilesChannelsAndTransmitters) {
   test::TempDir dir;
   writeAg50xAmp(dir / "b.amp", 16, 5);
   ReplaySource src(opts(dir / "b.amp"));
   EXPECT_DOUBLE_EQ(src.rateHz(), 250.0);
-  EXPECT_TRUE(src.file().isAg50x());
+  EXPECT_EQ(src.header().format, protocol::SweepFormat::Ag50xAmp);
+  EXPECT_EQ(src.frameKind(), protocol::FrameKind::Amplitudes);
+  EXPECT_EQ(src.device().layout, "16 sensors x 9 transmitters (ag50x-amp)");
   CollectingSink sink;
   src.start(sink);
   ASSERT_TRUE(sink.waitForState(SourceState::Disconnected));
   src.stop();
   auto got = sink.frames();
   ASSERT_EQ(got.size(), 5u);
+  EXPECT_EQ(got[4].sensors, 16);
+  EXPECT_EQ(got[4].transmitters, 9);
+  EXPECT_FALSE(got[4].isAg500Amplitudes());  // never fed to the AG500 solver
   EXPECT_EQ(got[4].at(11, 5), 4000.0f + 115.0f);
+  EXPECT_EQ(got[4].at(15, 8), 4000.0f + 158.0f);
   EXPECT_EQ(got[2].at(0, 0), 2000.0f);
-  EXPECT_EQ(got[2].valid_mask, 0x0FFF);
+  EXPECT_EQ(got[2].valid_mask, 0xFFFFu);
 
   writeAg50xAmp(dir / "c.amp", 8, 2);
   ReplaySource few(opts(dir / "c.amp"));
@@ -244,8 +250,8 @@ TEST(ReplaySource, MapsAg50xChannelsAndTransmittersOntoTheAg500Frame) {
   ASSERT_TRUE(s2.waitForState(SourceState::Disconnected));
   few.stop();
   ASSERT_EQ(s2.frames().size(), 2u);
-  EXPECT_EQ(s2.frames()[1].valid_mask, 0x00FF);
-  EXPECT_TRUE(std::isnan(s2.frames()[1].at(9, 0)));
+  EXPECT_EQ(s2.frames()[1].sensors, 8);
+  EXPECT_EQ(s2.frames()[1].valid_mask, 0x00FFu);
 }
 
 TEST(ReplaySource, ReplaysTheRealDemoSweepByteForByte) {

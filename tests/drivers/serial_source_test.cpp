@@ -51,8 +51,8 @@ void writeChunked(PtyPair& pty, const std::vector<std::uint8_t>& bytes) {
     pty.write(bytes.data() + at, std::min<std::size_t>(777, bytes.size() - at));
 }
 
-void expectSameAmps(const protocol::AmpFrame& got) {
-  protocol::AmpFrame want = makeFrame(got.seq);
+void expectSameAmps(const protocol::Frame& got) {
+  protocol::Frame want = makeFrame(got.seq);
   EXPECT_EQ(std::memcmp(got.amp.data(), want.amp.data(), 288), 0) << "seq " << got.seq;
   EXPECT_EQ(got.valid_mask, want.valid_mask);
 }

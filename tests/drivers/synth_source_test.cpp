@@ -1,7 +1,8 @@
 // The synthetic source with a generator of the test's own (the core simulator is passed in the
-// same way by the program), and the registration hook used by openSource("synth:…").
+// same way by the program), and openSource("synth:…") with the generator it is given.
 #include <gtest/gtest.h>
 
+#include "drivers/open_source.hpp"
 #include "drivers/synth/synth_source.hpp"
 #include "tests/drivers/driver_test_support.hpp"
 
@@ -10,7 +11,7 @@ namespace {
 
 SynthGenerator counting(int limit) {
   auto n = std::make_shared<int>(0);
-  return [n, limit](protocol::AmpFrame& f) {
+  return [n, limit](protocol::Frame& f) {
     if (*n >= limit) return false;
     f.amp.fill(static_cast<float>(*n));
     ++*n;
@@ -37,28 +38,27 @@ TEST(SynthSource, NumbersAndPacesTheGeneratorsFrames) {
   }
 }
 
-TEST(SynthSource, OpenSourceUsesTheRegisteredFactory) {
-  setSynthGeneratorFactory({});
+TEST(SynthSource, OpenSourceUsesTheGeneratorItIsGiven) {
   EXPECT_THROW(openSource("synth:seed=3"), SourceUriError);
   std::uint64_t seen_seed = 0;
-  setSynthGeneratorFactory([&](const SynthOptions& o) {
+  SourceContext context;
+  context.synth_generator = [&](const SynthOptions& o) {
     seen_seed = o.seed;
     return counting(3);
-  });
-  auto src = openSource("synth:seed=3&speed=0");
+  };
+  auto src = openSource("synth:seed=3&speed=0", context);
   EXPECT_EQ(seen_seed, 3u);
   test::CollectingSink sink;
   src->start(sink);
   ASSERT_TRUE(sink.waitForState(SourceState::Disconnected));
   src->stop();
   EXPECT_EQ(sink.frames().size(), 3u);
-  setSynthGeneratorFactory({});
 }
 
 TEST(SynthSource, AGeneratorThatThrowsBecomesStatusError) {
   SynthOptions o;
   o.speed = 0;
-  SynthSource src(o, [](protocol::AmpFrame&) -> bool { throw std::runtime_error("model diverged"); });
+  SynthSource src(o, [](protocol::Frame&) -> bool { throw std::runtime_error("model diverged"); });
   test::CollectingSink sink;
   src.start(sink);
   ASSERT_TRUE(sink.waitForState(SourceState::Error));

@@ -1,5 +1,5 @@
 // End-to-end tests of the browser viewer against `emalive serve` (docs/viewer.md):
-//   node tests/e2e/run.mjs            (the lead's scripts/test.sh calls web-client/scripts/test.sh)
+//   node tests/e2e/run.mjs            (scripts/test.sh calls it through web-client/scripts/test.sh)
 // Needs web-client/dist (npm run build), Debian's chromium and playwright-core (npm ci in
 // web-client/). Skips with a message when the binary or `serve` is not available yet, or when
 // chromium is missing; EMALIVE_E2E_STRICT=1 turns those skips into failures (CI).
@@ -8,6 +8,7 @@ import { mkdirSync, existsSync, writeFileSync, readdirSync, rmSync } from 'node:
 import { join, isAbsolute } from 'node:path';
 import { launch, chromiumMissing } from './browser.mjs';
 import { ROOT, DIST, useMock, serveUnavailable, freePort, ServerProcess } from './server.mjs';
+import { runNetworkSourceTests, networkSourceTestCount } from './network_sources.mjs';
 
 const ARTIFACTS = process.env.EMALIVE_E2E_ARTIFACTS || join(ROOT, 'build', 'e2e-artifacts');
 const strict = process.env.EMALIVE_E2E_STRICT === '1';
@@ -190,6 +191,7 @@ test('record start/stop shows in the status bar and writes a recording', async (
   const name = `e2e-viewer-${process.pid}-${Date.now()}`;
   const ack = await page.evaluate((d) => window.emalive.command('record_start', { dir: d }), name);
   assert(ack.ok, `record_start: ${ack.error}`);
+  if (!useMock) assert(ack.result?.dir === name, `record_start ack dir '${ack.result?.dir}' is not '${name}' (relative to recording.dir)`);
   await waitFor(page, () => window.emalive.status?.recording?.active === true, null, 5000, 'status.recording.active');
   await waitFor(page, () => /REC/.test(document.getElementById('st-rec').textContent) && /Stop/.test(document.getElementById('btn-record').textContent), null, 3000, 'the REC indicator');
   const dir = await page.evaluate(() => window.emalive.status.recording.dir);
@@ -198,7 +200,9 @@ test('record start/stop shows in the status bar and writes a recording', async (
   await waitFor(page, () => window.emalive.status?.recording?.active === false, null, 5000, 'recording to stop');
   if (!useMock) {
     assert(dir && dir.includes(name), `status.recording.dir '${dir}' is not the requested '${name}'`);
-    const abs = isAbsolute(dir) ? dir : join(ROOT, dir);
+    assert(!isAbsolute(dir), `status.recording.dir '${dir}' shows the server's absolute path`);
+    const abs = join(ROOT, 'recordings', dir); // relative to serve's recording.dir
+
     assert(existsSync(abs) && readdirSync(abs).length > 0, `nothing written into ${abs}`);
     rmSync(abs, { recursive: true, force: true }); // only the folder this test asked for
   }
@@ -374,9 +378,9 @@ test('midsagittal palate and jaw are open oral contours; a live palate message i
 // ------------------------------------------------------------------ runner
 async function main() {
   const why = serveUnavailable();
-  if (why) return skipAll(why, tests.length);
+  if (why) return skipAll(why, tests.length + networkSourceTestCount);
   const noBrowser = chromiumMissing();
-  if (noBrowser) return skipAll(noBrowser, tests.length);
+  if (noBrowser) return skipAll(noBrowser, tests.length + networkSourceTestCount);
   if (!existsSync(join(DIST, 'index.html'))) {
     console.log(`not ok - ${DIST}/index.html missing: run npm run build in web-client/`); results.failed++; return summary();
   }
@@ -414,6 +418,11 @@ async function main() {
   writeFileSync(join(ARTIFACTS, 'browser-console.log'), consoleLog.join('\n') + '\n');
   await browser.close();
   try { await ctx.server.stop(); } catch (e) { console.log(`not ok - server shutdown: ${e.message}`); results.failed++; }
+  if (!useMock) {  // each network source kind through its simulated device (network_sources.mjs)
+    const r = await runNetworkSourceTests(ARTIFACTS);
+    results.passed += r.passed;
+    results.failed += r.failed;
+  }
   // the token test records into serve's default folder: remove it when this run created it
   if (!recordingsExisted && existsSync(recordings)) rmSync(recordings, { recursive: true, force: true });
   console.log(`# artifacts: ${ARTIFACTS}`);

@@ -3,7 +3,7 @@
 # scenario), and the USB source unplugged and replugged under umockdev inside a running daemon.
 # Rows for docs/reliability.md go to $EMALIVE_RELIABILITY_DIR/faults.tsv when that is set.
 if(EXISTS /usr/bin/python3)
-  foreach(scenario replug stall corrupt kill9 slow diskfull)
+  foreach(scenario replug stall corrupt kill9 slow diskfull health)
     add_test(NAME faults.${scenario}
              COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/link_faults.py $<TARGET_FILE:emalive> ${scenario})
     set_tests_properties(faults.${scenario} PROPERTIES TIMEOUT 90 SKIP_RETURN_CODE 77 LABELS faults)

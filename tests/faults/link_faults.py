@@ -15,6 +15,9 @@ import signal
 import subprocess
 import sys
 import time
+import json
+import urllib.error
+import urllib.request
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import harness as h  # noqa: E402
@@ -55,6 +58,22 @@ def settle(serve, relay, timeout=10):
     """Waits until serve's source has taken every frame the relay delivered intact."""
     want = len(relay.forwarded)
     return h.wait_until(lambda: serve.metrics().get("emalive_source_frames_total", -1) >= want, timeout)
+
+
+def catch_up(w, last_seq, timeout=10):
+    """Waits until the watcher has a frame at or after last_seq: a server that is behind (under
+    a sanitizer it may lag the 200 Hz device by a second) still delivers, later."""
+    return h.wait_until(lambda: bool(w.seqs) and max(w.seqs) >= last_seq, timeout=timeout)
+
+
+# Under a sanitizer (scripts/test.sh sets EMALIVE_UNDER_SANITIZER) serve may fall behind the
+# device and drop frames by its documented policy, counted (queue and hub drops); elsewhere no
+# drop is allowed.
+SANITIZER = bool(os.environ.get("EMALIVE_UNDER_SANITIZER"))
+
+
+def policy_drops(m):
+    return (m.get("emalive_queue_drops_total", 0) + m.get("emalive_hub_drops_total", 0)) if SANITIZER else 0
 
 
 def check_recording(c, rec_dir, relay, expect_missing=None):
@@ -172,6 +191,7 @@ def corrupt(c):
     stream_for(relay, 5 * RATE)
     relay.hold()
     settle(serve, relay)
+    catch_up(w, max(relay.forwarded))
     m = serve.metrics()
     w.finish()
     rc = serve.terminate()
@@ -189,10 +209,11 @@ def corrupt(c):
     want = {s for s in relay.forwarded if lo <= s <= hi}
     # A client too slow for 200 Hz skips frames, counted by the server (client.skipped).
     skipped = w.statuses[-1]["client"]["skipped"] if w.statuses else 0
-    c.expect(not delivered_bad and got <= want and len(want - got) <= skipped,
+    drops = policy_drops(m)
+    c.expect(not delivered_bad and got <= want and len(want - got) <= skipped + drops,
              "no corrupted frame delivered to clients, all intact ones delivered",
-             "client got %d of %d intact, %d skipped as slow, corrupted delivered %d" % (
-                 len(got), len(want), skipped, len(delivered_bad)))
+             "client got %d of %d intact, %d skipped as slow, %d dropped by policy (sanitizer), corrupted delivered %d" % (
+                 len(got), len(want), skipped, drops, len(delivered_bad)))
     c.expect(rc == 0, "serve exits 0", "exit %d" % rc)
     check_recording(c, os.path.join(WORK, "rec"), relay, expect_missing=relay.corrupted)
 
@@ -274,8 +295,10 @@ def diskfull(c):
         stream_for(relay, 5 * RATE)
         relay.hold()
         settle(serve, relay)
+        catch_up(w, max(relay.forwarded) - RATE // 10)
         time.sleep(1.2)  # the next status message (once a second) carries the recording state
         status = w.statuses[-1] if w.statuses else {}
+        health_code, health_body = http_get(serve, "/healthz")
         w.finish()
         rc = serve.terminate()
         dev.stop()
@@ -288,6 +311,8 @@ def diskfull(c):
         c.expect(amp and amp_path in log and ("No space" in log or "too large" in log),
                  "disk full: the log names the file and the cause",
                  [l for l in log.splitlines() if ".amp" in l][:1])
+        c.expect(health_code == 503 and "recording failed" in health_body,
+                 "disk full: /healthz 503 says the recording failed", "%d %r" % (health_code, health_body.strip()[:120]))
         c.expect(rc == 0, "serve exits 0", "exit %d" % rc)
         side, samples, size = check_recording(c, rec, relay)
         last_recorded = samples[-1][0] if samples else -1
@@ -304,6 +329,70 @@ def diskfull(c):
             subprocess.run(["umount", rec])
 
 
+def http_get(serve, path):
+    """(status, body) of GET path on serve."""
+    try:
+        with urllib.request.urlopen(serve.base + path, timeout=5) as r:
+            return r.status, r.read().decode()
+    except urllib.error.HTTPError as e:
+        return e.code, e.read().decode()
+
+
+def health_until(serve, want_code, timeout=10):
+    """Polls /healthz until it answers want_code; (code, body, seconds waited)."""
+    t0 = time.monotonic()
+    code, body = http_get(serve, "/healthz")
+    while code != want_code and time.monotonic() - t0 < timeout:
+        time.sleep(0.05)
+        code, body = http_get(serve, "/healthz")
+    return code, body, time.monotonic() - t0
+
+
+def health(c):
+    """/healthz follows what the device delivers: every frame corrupted (the probe's 5 % of bytes
+    leaves none intact) or a silent link gives 503 within health.max_frame_age_s, with the
+    reason; intact frames again give 200."""
+    max_age = 1.0
+    serve, dev, relay = setup({"health": {"max_frame_age_s": max_age}})
+    stream_for(relay, RATE)
+    code0, body0, _ = health_until(serve, 200)
+
+    def flip_every_frame(seq, frame):
+        b = bytearray(frame)
+        b[24 + seq % 288] ^= 0x10
+        return bytes(b), True
+
+    relay.transform = flip_every_frame
+    t_bad = time.monotonic()
+    code1, body1, waited1 = health_until(serve, 503)
+    detail_code, detail = http_get(serve, "/api/health")
+    detail = json.loads(detail) if detail_code in (200, 503) else {}
+    verbose_code, _ = http_get(serve, "/healthz?verbose")
+    relay.transform = None
+    code2, body2, waited2 = health_until(serve, 200)
+    relay.hold()  # a silent link
+    code3, body3, waited3 = health_until(serve, 503)
+    relay.release()
+    code4, body4, waited4 = health_until(serve, 200)
+    rc = serve.terminate()
+    dev.stop()
+    c.expect(code0 == 200 and body0.strip() == "ok", "/healthz 200 ok while intact frames arrive", "%d %r" % (code0, body0.strip()))
+    c.expect(code1 == 503 and "no valid frame" in body1 and "CRC errors" in body1 and waited1 <= max_age + 2,
+             "every frame corrupted: /healthz 503 naming the cause within max_frame_age_s (%g s)" % max_age,
+             "%d after %.1f s: %r" % (code1, time.monotonic() - t_bad if code1 != 503 else waited1, body1.strip()[:160]))
+    src = detail.get("parts", {}).get("source", {})
+    c.expect(detail_code == 503 and detail.get("status") == "unhealthy" and src.get("state") == "unhealthy"
+             and src.get("crc_errors", 0) > 0 and verbose_code == 503,
+             "/api/health (and /healthz?verbose) give the per-part state with the reason",
+             "%d status %s, source %s, crc_errors %s, parts %s" % (detail_code, detail.get("status"), src.get("state"),
+                                                             src.get("crc_errors"), sorted(detail.get("parts", {}))))
+    c.expect(code2 == 200, "intact frames again: /healthz 200", "%d after %.1f s" % (code2, waited2))
+    c.expect(code3 == 503 and "no valid frame" in body3 and waited3 <= max_age + 2,
+             "a silent link: /healthz 503 within max_frame_age_s", "%d after %.1f s: %r" % (code3, waited3, body3.strip()[:120]))
+    c.expect(code4 == 200, "the link back: /healthz 200", "%d after %.1f s" % (code4, waited4))
+    c.expect(rc == 0, "serve exits 0", "exit %d" % rc)
+
+
 if __name__ == "__main__":
     EMALIVE, scenario = sys.argv[1], sys.argv[2]
     h.need_websockets()
@@ -311,11 +400,11 @@ if __name__ == "__main__":
     LINK = os.path.join(WORK, "ttyEMA")
     names = {"replug": "device unplug/replug (PTY)", "stall": "stalled link", "corrupt": "corrupting link",
              "kill9": "kill -9 during recording", "slow": "slow processing thread",
-             "diskfull": "disk full during recording"}
+             "diskfull": "disk full during recording", "health": "health of a corrupted or silent link"}
     checks = h.Checks(h.Table("faults.tsv"), names[scenario])
     try:
         {"replug": replug, "stall": stall, "corrupt": corrupt, "kill9": kill9, "slow": slow,
-         "diskfull": diskfull}[scenario](checks)
+         "diskfull": diskfull, "health": health}[scenario](checks)
     finally:
         shutil.rmtree(WORK, ignore_errors=True)
     checks.finish()

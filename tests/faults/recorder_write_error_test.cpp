@@ -47,7 +47,7 @@ TEST(RecorderWriteError, KeepsTheWholeSamplesWrittenAndNamesTheFile) {
   Recorder rec(o);
   // 100 samples and a half fit: the write that crosses the limit is partial.
   const rlim_t limit = 100 * 288 + 144;
-  std::vector<protocol::AmpFrame> sent;
+  std::vector<protocol::Frame> sent;
   {
     FileSizeLimit fsize(limit);
     ASSERT_TRUE(fsize.ok());
@@ -61,10 +61,10 @@ TEST(RecorderWriteError, KeepsTheWholeSamplesWrittenAndNamesTheFile) {
     rec.stop();
   }
   const std::string err = rec.error();
-  EXPECT_NE(err.find(rec.ampPath().string()), std::string::npos) << err;
+  EXPECT_NE(err.find(rec.dataPath().string()), std::string::npos) << err;
   EXPECT_NE(err.find(std::strerror(EFBIG)), std::string::npos) << err;
 
-  std::vector<char> bytes = test::readBytes(rec.ampPath());
+  std::vector<char> bytes = test::readBytes(rec.dataPath());
   ASSERT_EQ(bytes.size(), 100u * 288u);  // every whole sample that fitted, no partial one
   for (std::size_t i = 0; i < 100; ++i)
     ASSERT_EQ(std::memcmp(bytes.data() + 288 * i, sent[i].amp.data(), 288), 0) << "sample " << i;
@@ -79,7 +79,7 @@ TEST(RecorderWriteError, KeepsTheWholeSamplesWrittenAndNamesTheFile) {
   // The readers take it as a normal sweep.
   protocol::AmpReadOptions ro;
   ro.allow_non_finite = true;
-  protocol::AmpStreamReader amp(rec.ampPath().string(), protocol::SweepFormat::Auto, ro);
+  protocol::AmpStreamReader amp(rec.dataPath().string(), protocol::SweepFormat::Auto, ro);
   std::vector<float> values(100 * 72 + 72);
   EXPECT_EQ(amp.read(values.data(), 101), 100u);
 }

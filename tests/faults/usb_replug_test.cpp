@@ -31,10 +31,8 @@ using test::MockUsbDevice;
 // Passes the frame through without solving (the amplitudes are synthetic test patterns).
 class NullProcessor : public FrameProcessor {
  public:
-  void process(const protocol::AmpFrame&, ProcessedFrame& out) override {
-    out.coils.assign(protocol::kAg500Channels, protocol::CoilPose{});
-    for (auto& c : out.coils) c.status = protocol::CoilStatus::Missing;
-    out.records.clear();
+  void process(const protocol::Frame&, PipelineFrame& out) override {
+    out.poses.assign(protocol::kAg500Channels, PipelinePose{});
   }
   int channels() const override { return protocol::kAg500Channels; }
 };

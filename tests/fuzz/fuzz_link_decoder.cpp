@@ -55,7 +55,7 @@ std::vector<RefFrame> reference(const std::uint8_t* data, std::size_t size) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   std::vector<RefFrame> want = reference(data, size);
   LinkDecoder decoder;
-  std::vector<AmpFrame> got;
+  std::vector<Frame> got;
   // Split the input into reads of pseudo-random sizes (1..1024) derived from its first byte.
   std::uint32_t state = size > 0 ? data[0] * 2654435761u + 1 : 1;
   std::size_t at = 0;
@@ -63,12 +63,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     state = state * 1103515245u + 12345u;
     std::size_t n = 1 + (state >> 16) % 1024;
     if (n > size - at) n = size - at;
-    decoder.feed(data + at, n, 0, [&](const AmpFrame& f) { got.push_back(f); });
+    decoder.feed(data + at, n, 0, [&](const Frame& f) { got.push_back(f); });
     at += n;
   }
   if (got.size() != want.size()) std::abort();
   for (std::size_t k = 0; k < got.size(); ++k) {
-    const AmpFrame& f = got[k];
+    const Frame& f = got[k];
     const RefFrame& r = want[k];
     if (static_cast<std::uint32_t>(f.seq) != r.seq) std::abort();
     if (f.t_device_s != static_cast<double>(r.t_us) * 1e-6) std::abort();

@@ -222,6 +222,9 @@ TEST(Bvh, BadInputNamesTheLine) {
   expectFormatError(readAll("d.bvh", head), {"MOTION"});
   expectFormatError(readAll("e.bvh", head + "MOTION\nFrames: -1\nFrame Time: 0.005\n"), {"line 12", "Frames: N"});
   expectFormatError(readAll("f.bvh", head + "MOTION\nFrames: 1\nFrame Time: 0\n"), {"line 13", "Frame Time"});
+  // Issue 14: a Frame Time of 1e+308 (from a header rate of 1e-308) or 1e-300 is no animation.
+  expectFormatError(readAll("f2.bvh", head + "MOTION\nFrames: 1\nFrame Time: 1e+308\n1 2 3\n"), {"line 13", "0.1 Hz to 100 kHz"});
+  expectFormatError(readAll("f3.bvh", head + "MOTION\nFrames: 1\nFrame Time: 1e-300\n1 2 3\n"), {"line 13", "0.1 Hz to 100 kHz"});
   expectFormatError(readAll("g.bvh", "HIERARCHY\nROOT A\n{\nOFFSET 0 0\nCHANNELS 0\n}\nMOTION\n"), {"line 5", "OFFSET number"});
   expectFormatError(readAll("h.bvh", "HIERARCHY\nROOT A\n{\nOFFSET 0 0 0\nCHANNELS 1 Wrotation\n}\nMOTION\n"),
                     {"line 5", "'Wrotation'"});

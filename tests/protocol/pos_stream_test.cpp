@@ -207,6 +207,24 @@ TEST(PosStream, RejectsTruncatedAndLyingFiles) {
   expectFormatError([&] { PosStreamReader r((dir / "magic.pos").string(), SweepFormat::Ag50xPos); }, {"at byte 0", "magic"});
 }
 
+// Issue 14: a signed header size and absurd sampling rates were accepted.
+TEST(PosStream, RejectsASignedHeaderSizeAndRatesOutsideTheSaneRange) {
+  TempDir dir;
+  std::string h = v00Header('3', "NumberOfChannels=2\nSamplingFrequencyHz=250\n", 80, 0);
+  std::string plus = h;
+  plus.replace(15, 8, "+0000080");
+  writeBytes(dir / "plus.pos", plus + std::string(56, '\0'));
+  expectFormatError([&] { PosStreamReader r((dir / "plus.pos").string()); }, {"at byte 15", "8 decimal digits", "+0000080"});
+  for (const char* rate : {"1e-308", "0.05", "1e300", "200000", "inf", "-250"}) {
+    const std::string file = std::string("rate_") + (rate[0] == '-' ? "neg" : rate) + ".pos";
+    writeBytes(dir / file, v00Header('3', std::string("NumberOfChannels=2\nSamplingFrequencyHz=") + rate + "\n", 80, 0) +
+                               std::string(56, '\0'));
+    expectFormatError([&] { PosStreamReader r((dir / file).string()); }, {"at byte 43", "SamplingFrequencyHz between 0.1 and 100000", rate});
+  }
+  writeBytes(dir / "ok.pos", v00Header('3', "NumberOfChannels=2\nSamplingFrequencyHz=1250\n", 80, 0) + std::string(56, '\0'));
+  EXPECT_EQ(PosStreamReader((dir / "ok.pos").string()).header().rate_hz, 1250.0);
+}
+
 TEST(PosStream, Ag500PosWriterNeedsTwelveChannels) {
   TempDir dir;
   SweepHeader h;

@@ -28,11 +28,9 @@ ArcLengthPolyline tessellate(const NurbsCurve& c, int resolution = 16) {
 
 // Exact quarter circle of radius r about the origin in the x-z plane (rational quadratic).
 NurbsCurve quarterCircle(double r) {
-  Eigen::Matrix3Xd p(3, 3);
-  p << r, r, 0, 0, 0, 0, 0, r, r;
-  Eigen::VectorXd w(3);
-  w << 1.0, std::sqrt(0.5), 1.0;
-  return NurbsCurve(3, p, w);
+  Eigen::Matrix3Xd p = (Eigen::Matrix3d() << r, r, 0, 0, 0, 0, 0, r, r).finished();
+  Eigen::VectorXd w = Eigen::Vector3d(1.0, std::sqrt(0.5), 1.0);
+  return NurbsCurve(3, std::move(p), std::move(w));
 }
 
 double distanceToPolyline(const ArcLengthPolyline& pl, const Eigen::Vector3d& q) {

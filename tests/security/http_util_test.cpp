@@ -5,6 +5,7 @@
 
 #include <fstream>
 
+#include "server/hub/auth_backoff.hpp"
 #include "server/hub/http_util.hpp"
 #include "tests/test_support.hpp"
 
@@ -90,6 +91,70 @@ TEST(HostGuard, AllowsIpLiteralsLocalhostAndOriginHostsOnly) {
   for (const char* bad : {"", "evil.example.com:8080", "127.0.0.1.evil.com", "1.2.3", "1.2.3.4.5", "1234.1.1.1",
                           "localhost.evil.com", "example.org", ":8080"})
     EXPECT_FALSE(hostAllowed(bad, origins)) << bad;
+}
+
+using BackoffClock = AuthBackoff::Clock;
+
+TEST(AuthBackoff, FiveFreeFailuresThenWaitsThatDoubleUpToAMinute) {
+  AuthBackoff b;
+  const BackoffClock::time_point t0{};
+  for (int i = 0; i < AuthBackoff::kFreeFailures - 1; ++i) {
+    b.failed("10.0.0.9", t0);
+    EXPECT_EQ(b.waitS("10.0.0.9", t0), 0.0) << i;
+  }
+  b.failed("10.0.0.9", t0);  // the 5th
+  EXPECT_DOUBLE_EQ(b.waitS("10.0.0.9", t0), 1.0);
+  EXPECT_EQ(b.waitS("10.0.0.10", t0), 0.0) << "another address is not affected";
+  auto t = t0 + std::chrono::seconds(1);
+  EXPECT_EQ(b.waitS("10.0.0.9", t), 0.0);
+  b.failed("10.0.0.9", t);
+  EXPECT_DOUBLE_EQ(b.waitS("10.0.0.9", t), 2.0);
+  for (int i = 0; i < 20; ++i) b.failed("10.0.0.9", t);
+  EXPECT_DOUBLE_EQ(b.waitS("10.0.0.9", t), AuthBackoff::kMaxWaitS);
+  EXPECT_EQ(b.failuresTotal(), 26u);
+  b.succeeded("10.0.0.9");
+  EXPECT_EQ(b.waitS("10.0.0.9", t), 0.0) << "a right token resets the address";
+}
+
+TEST(AuthBackoff, RemembersABoundedNumberOfAddresses) {
+  AuthBackoff b;
+  BackoffClock::time_point t{};
+  for (std::size_t i = 0; i < AuthBackoff::kMaxAddresses + 100; ++i) {
+    t += std::chrono::milliseconds(1);
+    b.failed("a" + std::to_string(i), t);
+  }
+  EXPECT_LE(b.addresses(), AuthBackoff::kMaxAddresses);
+  for (int i = 0; i < AuthBackoff::kFreeFailures; ++i) b.failed("latest", t);
+  EXPECT_GT(b.waitS("latest", t), 0.0);
+}
+
+// The probe's spellings (issue 14) and their neighbours: one host[:port], nothing else.
+TEST(HostGuard, ParsesTheHostHeaderStrictly) {
+  for (const char* bad : {"[evil.example]", "[evil.example]:8080", "999.999.999.999", "256.1.1.1", "01.2.3.4",
+                          "127.0.0.1:8080@evil.example", "127.0.0.1:8080, evil.example", "127.0.0.1, 127.0.0.1",
+                          "127.0.0.1:", "127.0.0.1:0", "127.0.0.1:65536", "127.0.0.1:80:80", "127.0.0.1:+80",
+                          " 127.0.0.1", "127.0.0.1 ", "user@127.0.0.1", "evil.example/", "-a.example", "a-.example",
+                          "a..example", "example.", "", "[::1", "[::1]x", "[::1]:", "[fe80::1%25eth0]", "1.2.3",
+                          "a_b.example", "\x7f.example"})
+    EXPECT_FALSE(parseHostHeader(bad)) << bad;
+  const auto v4 = parseHostHeader("127.0.0.1:8080");
+  ASSERT_TRUE(v4);
+  EXPECT_EQ(v4->kind, HostHeader::Kind::Ipv4);
+  EXPECT_EQ(v4->host, "127.0.0.1");
+  EXPECT_EQ(v4->port, 8080);
+  const auto v6 = parseHostHeader("[::1]:443");
+  ASSERT_TRUE(v6);
+  EXPECT_EQ(v6->kind, HostHeader::Kind::Ipv6);
+  EXPECT_EQ(v6->host, "[::1]");
+  const auto name = parseHostHeader("EMA-pc.Lab.example");
+  ASSERT_TRUE(name);
+  EXPECT_EQ(name->kind, HostHeader::Kind::Name);
+  EXPECT_EQ(name->host, "ema-pc.lab.example");
+  EXPECT_EQ(name->port, 0);
+  EXPECT_TRUE(parseHostHeader("localhost:65535"));
+  EXPECT_TRUE(parseHostHeader("[::ffff:127.0.0.1]"));
+  EXPECT_FALSE(hostAllowed("[evil.example]", {}));
+  EXPECT_FALSE(hostAllowed("127.0.0.1:8080@evil.example", {}));
 }
 
 }  // namespace

@@ -177,6 +177,15 @@ def group_http(c, work):
         c.expect(r_http == 403 and r_static == 403 and r_ws == 403 and fine == [200, 200, 200],
                  "Host guard (DNS rebinding): a foreign host name is refused, IP literals and localhost pass",
                  "evil: api %s, static %s, ws %s; 127.0.0.1/localhost/[::1]: %s" % (r_http, r_static, r_ws, fine))
+        # Odd spellings the probe found accepted (issue 14): refused before the guard looks at the name.
+        odd = ["[evil.example]:%d" % p, "999.999.999.999:%d" % p, "127.0.0.1:%d@evil.example" % p]
+        odd_codes = [get(p, "/api/session", host=o)[0] for o in odd]
+        two = raw(p, ("GET /api/session HTTP/1.1\r\nHost: 127.0.0.1:%d\r\nHost: evil.example\r\n"
+                      "Connection: close\r\n\r\n" % p).encode())[0]
+        two_ws = upgrade(p, host="127.0.0.1:%d\r\nHost: evil.example" % p)
+        c.expect(odd_codes == [400, 400, 400] and two == 400 and two_ws == 400,
+                 "Host parsed strictly: [name], 999.999.999.999, host:port@name and two Host headers refused (400)",
+                 "%s; two headers: http %s, ws %s" % (dict(zip(odd, odd_codes)), two, two_ws))
         hd = get(p, "/index.html")[1]
         c.expect(hd.get("x-content-type-options") == "nosniff" and hd.get("referrer-policy") == "no-referrer",
                  "responses carry nosniff and no-referrer (tokens in URLs must not leak)",
@@ -374,8 +383,63 @@ def group_tokens(c, work):
                  "api/metrics without %s, with %s, bearer %s, healthz/page %s" % (api[:2], api[2:], bearer, public))
         lan = get(p, "/api/session?token=" + VIEWER, host="ema-pc.lan:%d" % p)[0]
         c.expect(lan == 200, "with a viewer token the Host guard is off (LAN names work; the token protects)", "-> %s" % lan)
+        # Guessing by reconnecting (issue 14): each request is a new connection from 127.0.0.1.
+        first = [get(p, "/api/session?token=guess-%016d" % i)[0] for i in range(5)]
+        right_blocked = get(p, "/api/session?token=" + VIEWER)[0]  # within the 1 s wait
+        t0 = time.monotonic()
+        checked = refused = 0
+        wait = 0
+        while time.monotonic() - t0 < 3.0:
+            code, hdr, _ = get(p, "/api/session?token=guess-x%015d" % (checked + refused))
+            if code == 401:
+                checked += 1
+            elif code == 429:
+                refused += 1
+                wait = int(hdr.get("retry-after", "0"))
+        time.sleep(max(wait, 4) + 0.2)  # the longest wait so far is 4 s (after the 7th failure)
+        right_later = get(p, "/api/session?token=" + VIEWER)[0]
+        m = serve.metrics(token=VIEWER)
+        c.expect(first == [401] * 5 and right_blocked == 429 and checked <= 3 and refused > 0 and right_later == 200
+                 and m.get("emalive_auth_failures_total", 0) >= 5 + checked
+                 and m.get("emalive_auth_backoff_refusals_total", 0) >= refused + 1,
+                 "token guessing backs off per address: 5 free failures, then 1 s doubling to 60 s; counted on /metrics",
+                 "5 wrong %s, then the right one %d; next 3 s of guesses: %d checked, %d refused with 429; right token "
+                 "after the wait %d; failures_total %s, refusals_total %s" % (
+                     first, right_blocked, checked, refused, right_later,
+                     m.get("emalive_auth_failures_total"), m.get("emalive_auth_backoff_refusals_total")))
     finally:
         serve.terminate()
+    # A viewer token without a control token: viewers watch, nobody commands (issue 14).
+    serve = h.Serve(EMALIVE, work, {"source": "replay:builtin?loop=1", "security": {"viewer_token": VIEWER}})
+    try:
+        hello, acks = asyncio.run(commands_without_control_token(serve))
+        said = [l for l in serve.lines if "commands" in l and "disabled" in l]
+        c.expect(hello.get("control", {}).get("enabled") is False and
+                 all(a.get("ok") is False and a.get("code") == "unauthorized" and "disabled" in a.get("error", "")
+                     for a in acks) and len(acks) == 3 and said,
+                 "a viewer token without a control token: every command refused, hello says so, serve says so at start",
+                 "hello control %s; acks %s; log %r" % (hello.get("control"), [(a.get("ok"), a.get("code")) for a in acks],
+                                                        said[:1]))
+        code, _, body = get(serve.port, "/api/status?token=" + VIEWER)
+        replay = json.loads(body).get("replay", {}) if code == 200 else {}
+        c.expect(replay.get("paused") is False, "the refused pause did not pause the replay", "status %s, replay %s" % (code, replay))
+    finally:
+        serve.terminate()
+
+
+async def commands_without_control_token(serve):
+    import websockets
+    async with websockets.connect(serve.ws_url + "?token=" + VIEWER, open_timeout=5, max_queue=None) as ws:
+        hello = json.loads(await ws.recv())
+        acks = []
+        for i, cmd in enumerate([{"name": "pause"}, {"name": "record_start"}, {"name": "seek", "args": {"position_s": 1.0}}]):
+            await ws.send(json.dumps(dict(cmd, type="command", id="c%d" % i)))
+            while True:
+                m = json.loads(await asyncio.wait_for(ws.recv(), 5))
+                if m.get("type") == "ack":
+                    acks.append(m)
+                    break
+    return hello, acks
 
 
 if __name__ == "__main__":

@@ -1,7 +1,11 @@
 # Tests of protocol/messages, server/hub and server/daemon (real sockets, a WebSocket++ client).
 emalive_add_test(server_messages_test SOURCES messages_test.cpp LIBS emalive_protocol)
 emalive_add_test(server_daemon_config_test SOURCES daemon_config_test.cpp LIBS emalive_daemon)
-emalive_add_test(server_solver_processor_test SOURCES solver_processor_test.cpp LIBS emalive_daemon)
+emalive_add_test(server_health_test SOURCES health_test.cpp LIBS emalive_daemon)
+emalive_add_test(server_data_folders_test SOURCES data_folders_test.cpp LIBS emalive_daemon)
+emalive_add_test(server_log_test SOURCES log_test.cpp LIBS emalive_log)
+emalive_add_test(server_stage_pipeline_test SOURCES stage_pipeline_test.cpp LIBS emalive_daemon)
+emalive_add_test(server_layouts_test SOURCES layouts_test.cpp LIBS emalive_daemon LABELS threaded)
 emalive_add_test(server_rig_stage_test SOURCES rig_stage_test.cpp LIBS emalive_daemon LABELS threaded)
 find_package(websocketpp REQUIRED)
 emalive_add_test(server_hub_test SOURCES hub_test.cpp LIBS emalive_hub websocketpp::websocketpp emalive_asio LABELS threaded)
@@ -55,4 +59,14 @@ if(EXISTS /usr/bin/python3)
            COMMAND /bin/bash ${CMAKE_CURRENT_SOURCE_DIR}/serve_rig_file.sh $<TARGET_FILE:emalive>
                    ${PROJECT_SOURCE_DIR}/config/rigs/mngu0.json)
   set_tests_properties(server.serve_loads_a_rig_file PROPERTIES LABELS threaded TIMEOUT 120)
+endif()
+
+# The network devices end to end: fake cs5recorder and fake Wave replaying the real AG501 sweep ->
+# serve -> WebSocket (poses equal the sweep's, device labels, the rig moves); record a fake Wave,
+# replay the recording through another, record again: the same frames.
+if(EXISTS /usr/bin/python3)
+  add_test(NAME server.network_devices
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/serve_network_devices.py $<TARGET_FILE:emalive>
+                   ${EMALIVE_SHARED_DATA_DIR}/ag501-greek/0021.pos)
+  set_tests_properties(server.network_devices PROPERTIES LABELS threaded TIMEOUT 180 SKIP_RETURN_CODE 77)
 endif()

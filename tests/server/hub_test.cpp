@@ -24,6 +24,7 @@
 #include "protocol/messages/mesh_encoder.hpp"
 #include "protocol/messages/server_messages.hpp"
 #include "server/hub/hub.hpp"
+#include "server/hub/ws_logger.hpp"
 
 using namespace emalive;
 using namespace std::chrono_literals;
@@ -37,7 +38,7 @@ class FakeHandler : public server::HubHandler {
   std::string meshTopology() override { return mesh_topology; }
   json status() override { return {{"type", "status"}}; }
   std::string metrics() override { return "emalive_fake_metric 1\n"; }
-  std::optional<std::string> unhealthyReason() override { return std::nullopt; }
+  server::HealthReply health() override { return {true, "ok", {{"status", "ok"}}}; }
   std::string bvhHeader(double) override { return "HIERARCHY\nMOTION\nFrames: 0\nFrame Time: 0.005\n"; }
   server::CommandOutcome command(const protocol::CommandRequest& c) override {
     commands.fetch_add(1);
@@ -513,4 +514,30 @@ TEST_F(HubTest, MeshSubscribersGetAKeyframeThenDeltasThatDecode) {
     ++k;
   }
   EXPECT_EQ(k, 12u);
+}
+
+// WebSocket++'s "fatal" is fatal to one connection (a client reset mid-write): debug in our
+// logger, so the default level shows none of the probe's 290 lines for 300 resets (issue 14).
+TEST(WsLogger, ConnectionErrorsAreDebugAndTheAccessLogIsTrace) {
+  namespace wl = websocketpp::log;
+  server::WsLogger<wl::elevel> elog(wl::elevel::all, wl::channel_type_hint::error);
+  server::WsLogger<wl::alevel> alog(wl::alevel::all, wl::channel_type_hint::access);
+  elog.set_channels(wl::elevel::all);
+  alog.set_channels(wl::alevel::all);
+  logging::setLevel(logging::Level::Info);
+  EXPECT_FALSE(elog.dynamic_test(wl::elevel::fatal));
+  EXPECT_FALSE(elog.dynamic_test(wl::elevel::rerror));
+  testing::internal::CaptureStderr();
+  elog.write(wl::elevel::fatal, "handle_write_frame error: asio.system:32 (Broken pipe)");
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  logging::setLevel(logging::Level::Debug);
+  EXPECT_TRUE(elog.dynamic_test(wl::elevel::fatal));
+  EXPECT_FALSE(alog.dynamic_test(wl::alevel::connect)) << "access lines only at trace";
+  testing::internal::CaptureStderr();
+  elog.write(wl::elevel::fatal, "handle_write_frame error: asio.system:32 (Broken pipe)");
+  const std::string out = testing::internal::GetCapturedStderr();
+  EXPECT_NE(out.find("[debug] websocket: [fatal] handle_write_frame error"), std::string::npos) << out;
+  elog.clear_channels(wl::elevel::all);
+  EXPECT_FALSE(elog.dynamic_test(wl::elevel::fatal));
+  logging::setLevel(logging::Level::Info);
 }

@@ -69,6 +69,20 @@ TEST(ClientMessage, RejectsMalformedInputWithCodes) {
   EXPECT_EQ(errorOf(R"({"type":"subscribe","streams":[],"format":"xml"})").code, ErrorCode::BadMessage);
 }
 
+// The probe's "rate":1e-300 was accepted and overflowed the decimation (issue 14).
+TEST(ClientMessage, SubscribeRateHasADocumentedRange) {
+  for (const char* bad : {"1e-300", "0.09", "10000.5", "1e308"}) {
+    const ParseError e = errorOf(std::string(R"({"type":"subscribe","streams":["coils"],"rate":)") + bad + "}");
+    EXPECT_EQ(e.code, ErrorCode::BadMessage) << bad;
+    EXPECT_NE(e.message.find("between 0.1 and 10000 Hz"), std::string::npos) << e.message;
+  }
+  for (double ok : {0.1, 1.0, 10000.0}) {
+    ParseResult r = parseClientMessage(R"({"type":"subscribe","streams":["coils"],"rate":)" + std::to_string(ok) + "}");
+    ASSERT_TRUE(r.message) << ok << ": " << r.error.message;
+    EXPECT_DOUBLE_EQ(*std::get<SubscribeRequest>(*r.message).rate_hz, ok);
+  }
+}
+
 TEST(ClientMessage, ValidatesCommandArgumentsAndKeepsTheId) {
   ParseResult ok = parseClientMessage(
       R"({"type":"command","id":"c17","name":"seek","args":{"position_s":12.5},"token":"secret"})");

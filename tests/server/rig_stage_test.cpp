@@ -14,31 +14,27 @@
 namespace emalive::server {
 namespace {
 
-std::vector<std::string> mngu0Names() {
-  const core::SensorLayout layout = *core::builtinLayout("mngu0");
-  std::vector<std::string> names;
-  for (const auto& c : layout.channels) names.push_back(c.name);
-  return names;
-}
+core::SensorLayout mngu0() { return *core::builtinLayout("mngu0"); }
 
 // Coils at the default rig's bind pose (rig sensors by name), everything else missing.
-std::vector<protocol::CoilPose> bindCoils(const std::vector<std::string>& names) {
+std::vector<PipelinePose> bindCoils(const core::SensorLayout& layout) {
   const core::rig::RigDescription d =
       core::rig::assets::defaultRigDescription(core::rig::assets::makeDemoAssets());
-  std::vector<protocol::CoilPose> coils(names.size());
-  for (std::size_t c = 0; c < names.size(); ++c)
+  std::vector<PipelinePose> coils(layout.channels.size());
+  for (std::size_t c = 0; c < layout.channels.size(); ++c)
     for (const auto& [name, p] : d.bind_pose_mm)
-      if (name == names[c]) {
+      if (name == layout.channels[c].name) {
         coils[c].status = protocol::CoilStatus::Ok;
-        for (int k = 0; k < 3; ++k) coils[c].pos_mm[k] = static_cast<float>(p[k]);
+        coils[c].pos_mm = Eigen::Vector3d(p[0], p[1], p[2]);
+        coils[c].axis = Eigen::Vector3d::UnitX();
       }
   return coils;
 }
 
 TEST(RigStage, CollisionIsInstalledAtTheFirstFrameAfterItsBuild) {
-  const auto names = mngu0Names();
-  RigStage stage(names);
-  auto coils = bindCoils(names);
+  const core::SensorLayout layout = mngu0();
+  RigStage stage(layout);
+  auto coils = bindCoils(layout);
   const protocol::MeshFrame rest = stage.evaluate(coils);  // streams before the fields exist
   EXPECT_FALSE(rest.tongue_xyz.empty());
   stage.waitForCollisionBuild();
@@ -48,23 +44,49 @@ TEST(RigStage, CollisionIsInstalledAtTheFirstFrameAfterItsBuild) {
 }
 
 TEST(RigStage, DestroyingTheStageCancelsARunningBuild) {
-  const auto names = mngu0Names();
+  const core::SensorLayout layout = mngu0();
   for (int i = 0; i < 3; ++i) {
-    RigStage stage(names);  // destroyed at once: the build is cancelled and joined
+    RigStage stage(layout);  // destroyed at once: the build is cancelled and joined
     EXPECT_FALSE(stage.collisionActive());
   }
 }
 
 TEST(RigStage, ALayoutWithoutTheRigsCoilsIsAClearError) {
-  std::vector<std::string> names = mngu0Names();
-  for (std::string& n : names)
-    if (n == "T2") n = "tongue_2";
+  core::SensorLayout layout = mngu0();
+  for (auto& ch : layout.channels)
+    if (ch.name == "T2") {
+      ch.name = "tongue_2";
+      ch.role = core::SensorRole::Other;
+    }
   try {
-    RigStage stage(names);
+    RigStage stage(layout);
     FAIL() << "no error";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("'T2'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'T2' (role tongue_blade)"), std::string::npos) << e.what();
   }
+}
+
+// The rig's coil names are those of the mngu0 layout; another layout's channels are found by
+// role (an AG501's TT, TB, TD, a Wave's), in any order.
+TEST(RigStage, FindsTheRigsCoilsByRoleInAnotherLayout) {
+  core::SensorLayout layout;
+  layout.name = "other";
+  auto add = [&](const char* name, core::SensorRole role) {
+    core::SensorSpec s;
+    s.name = name;
+    s.role = role;
+    layout.channels.push_back(s);
+  };
+  add("REF", core::SensorRole::RefNoseBridge);
+  add("JAW", core::SensorRole::Jaw);
+  add("TD", core::SensorRole::TongueDorsum);
+  add("TB", core::SensorRole::TongueBlade);
+  add("TT", core::SensorRole::TongueTip);
+  RigStage stage(layout);
+  // The default rig reads its coils in the order of its hooks (T3, T2, T1), then the jaw.
+  std::vector<std::string> found;
+  for (int c : stage.coilChannels()) found.push_back(layout.channels[static_cast<std::size_t>(c)].name);
+  EXPECT_EQ(found, (std::vector<std::string>{"TD", "TB", "TT", "JAW"}));
 }
 
 TEST(RigStage, RigFileWithoutCollisionHasNoBuild) {
@@ -79,10 +101,10 @@ TEST(RigStage, RigFileWithoutCollisionHasNoBuild) {
   test::TempDir dir;
   const auto path = dir.path() / "no-collision.json";
   std::ofstream(path) << text;
-  const auto names = mngu0Names();
-  RigStage stage(names, {}, path.string());
+  const core::SensorLayout layout = mngu0();
+  RigStage stage(layout, {}, path.string());
   stage.waitForCollisionBuild();  // returns at once: nothing to wait for
-  stage.evaluate(bindCoils(names));
+  stage.evaluate(bindCoils(layout));
   EXPECT_FALSE(stage.collisionActive());
 }
 

@@ -117,6 +117,26 @@ def disconnect_mid_frame(port):
     reset(s)
 
 
+def reset_while_streaming(port):
+    """Subscribes to the binary coils at the full rate (a write every 5 ms, light enough not to
+    load a sanitizer build), takes about 20 frames, then resets the connection while the server
+    keeps writing to it (what made WebSocket++ log a '[fatal] handle_write_frame error' line per
+    reset)."""
+    s = raw_handshake(port)
+    s.sendall(masked_frame(json.dumps({"type": "subscribe", "streams": ["coils"], "format": "binary"}).encode()))
+    s.settimeout(2)
+    got = 0
+    try:
+        while got < 9000:
+            b = s.recv(4096)
+            if not b:
+                break
+            got += len(b)
+    except socket.timeout:
+        pass
+    reset(s)
+
+
 def closed_by_server(s, timeout_s):
     """Drains s; True when the server closed the connection within timeout_s."""
     s.settimeout(timeout_s)
@@ -174,7 +194,10 @@ async def churn(url, rounds, clients, result):
     ok = 0
     for _ in range(rounds):
         async def one():
-            async with websockets.connect(url, open_timeout=10) as ws:
+            # max_queue=None: the library keeps reading after the first frame, so that its
+            # close handshake is not stuck behind a full message queue (it would wait out
+            # close_timeout, 10 s, for each of the 100 clients).
+            async with websockets.connect(url, open_timeout=10, max_queue=None) as ws:
                 hello = json.loads(await ws.recv())
                 await ws.send(json.dumps({"type": "subscribe", "streams": ["coils", "mesh"], "format": "binary"}))
                 await asyncio.wait_for(ws.recv(), 5)
@@ -225,10 +248,21 @@ async def run_clients(port, seconds):
     tasks.append(asyncio.create_task(garbage(url, gb)))
     for _ in range(20):
         await loop.run_in_executor(None, disconnect_mid_frame, port)
+        await loop.run_in_executor(None, reset_while_streaming, port)
         await asyncio.sleep(0.1)
     await asyncio.gather(*tasks)
     slow_closed = await loop.run_in_executor(None, closed_by_server, slow, 5.0)
     return mon, ch, gb, slow_closed
+
+
+def http_status(port, path):
+    """The HTTP status code of GET path (the standard library only: no curl on a fresh machine)."""
+    import urllib.error
+    import urllib.request
+    try:
+        return urllib.request.urlopen("http://127.0.0.1:%d%s" % (port, path), timeout=5).status
+    except urllib.error.HTTPError as e:
+        return e.code
 
 
 def metric(port, name):
@@ -279,9 +313,12 @@ def main():
             # hand-over when its I/O thread falls behind.
             hub_drops = metric(port, "emalive_hub_drops_total")
             lost = sum(b - s - 1 for s, b in missing)
-            check(len(seqs) > 0 and all(b > s for s, b in zip(seqs, seqs[1:])) and lost <= drops + hub_drops,
-                  "monitor got %d frames in order; the %d it missed are counted drops (queue %d, hub %d; under a sanitizer)"
-                  % (len(seqs), lost, drops, hub_drops))
+            # A monitor that falls behind a sanitized server also has frames skipped in its own
+            # latest-frame slot, counted and reported to it in status (client.skipped).
+            own_skipped = max(mon.get("skipped", [0]) or [0])
+            check(len(seqs) > 0 and all(b > s for s, b in zip(seqs, seqs[1:])) and lost <= drops + hub_drops + own_skipped,
+                  "monitor got %d frames in order; the %d it missed are counted drops (queue %d, hub %d, its own slot %d; under a sanitizer)"
+                  % (len(seqs), lost, drops, hub_drops, own_skipped))
             rate = (seqs[-1] - seqs[0]) / span_s if span_s > 0 else 0
         else:
             check(len(seqs) > 0 and not missing,
@@ -290,7 +327,8 @@ def main():
             # Its rate: frames received per second of device time (200 Hz when nothing is lost; the
             # device's stalls delay frames, they do not remove them).
             rate = (len(seqs) - 1) / span_s if span_s > 0 else 0
-        check(max(mon.get("skipped", [0]) or [0]) == 0, "monitor: server reports 0 frames skipped for it")
+        if not sanitizer:
+            check(max(mon.get("skipped", [0]) or [0]) == 0, "monitor: server reports 0 frames skipped for it")
         check(abs(rate - RATE_HZ) < 0.01 * RATE_HZ,
               "monitor rate %.2f %s per device second (device %g Hz)"
               % (rate, "sequence numbers" if sanitizer else "frames", RATE_HZ))
@@ -316,9 +354,8 @@ def main():
         closes = metric(port, "emalive_slow_client_closes_total")
         check(slow_closed and closes == 1,
               "the never-reading client was closed as a slow consumer (closed %s, slow closes %d)" % (slow_closed, closes))
-        health = subprocess.run(["curl", "-s", "-o", "/dev/null", "-w", "%{http_code}",
-                                 "http://127.0.0.1:%d/healthz" % port], capture_output=True, text=True).stdout
-        check(health == "200", "serve healthy after the faults (/healthz %s)" % health)
+        health = http_status(port, "/healthz")
+        check(health == 200, "serve healthy after the faults (/healthz %s)" % health)
         # The device stops first and lingers until its reader closes, so serve has read everything it sent.
         dev.send_signal(signal.SIGTERM)
         time.sleep(0.7)
@@ -326,6 +363,12 @@ def main():
         rc = srv.wait(20)
         srv = None
         check(rc == 0, "serve exit code %d after SIGTERM" % rc)
+        # Client resets are debug-level events (issue 14): at the default level none reaches the log.
+        log_lines = open(log).read().splitlines()
+        ws_lines = [l for l in log_lines if "websocket:" in l or "handle_write_frame" in l or "[fatal]" in l]
+        check(not ws_lines and len(log_lines) < 40,
+              "40 client resets and 20 half frames leave no line in serve's log at the default level "
+              "(%d lines in all, %d from WebSocket++: %s)" % (len(log_lines), len(ws_lines), ws_lines[:2]))
         dev.wait(10)
         dev_err = open(os.path.join(work, "dev.err")).read()
         sent = int(re.search(r"sent (\d+) frames", dev_err).group(1))

@@ -23,11 +23,14 @@ Checks (exit 1 if any fails):
              gaps, no frames dropped by the recorder, sidecar complete;
   rss:       final VmRSS < 1.05 x baseline (both taken quiet, so open connections do not count);
   fds:       final open fds == baseline;
-  latency:   p99 of the server latency in the last quarter of the main phase
-             <= max(2 x p99 of the first quarter, first + 2 ms). Why this tolerance: on a shared
-             2-core machine the p99 of ~10^4 samples is set by scheduler preemptions of a few ms
-             that come and go with other load; what a soak must catch (a queue that grows, work
-             that grows with uptime or with the number of clients seen) raises it by far more.
+  latency:   the server latency's p99 in the last quarter of the main phase <= max(2 x the
+             first quarter's, first + 2 ms), each quarter's p99 taken as the median of the p99s
+             of its four sub-windows. Why: on a shared 2-core machine the p99 of ~10^4 samples is
+             set by scheduler preemptions of a few ms that come and go with other load (one burst
+             of them once doubled a quarter's raw p99, 2.5 -> 6.0 ms, and the same code gave
+             2.2 -> 1.3 ms on the rerun); what a soak must catch (a queue that grows, work that
+             grows with uptime or with the number of clients seen) raises every sub-window's
+             p99, and by far more. The raw quarter p99s are printed too.
              The end-to-end p99 (includes the Python client) is printed, not checked.
 """
 import argparse
@@ -82,6 +85,17 @@ def percentile(values, q):
         return float("nan")
     s = sorted(values)
     return s[min(len(s) - 1, int(q * len(s)))]
+
+
+def windowed_p99(values, windows=4):
+    """Median of the p99s of `windows` consecutive equal parts of values (0 when empty)."""
+    if not values:
+        return 0.0
+    n = len(values)
+    parts = [values[k * n // windows:(k + 1) * n // windows] for k in range(windows)]
+    p99s = sorted(percentile(p, 0.99) for p in parts if p)
+    mid = len(p99s) // 2
+    return p99s[mid] if len(p99s) % 2 else 0.5 * (p99s[mid - 1] + p99s[mid])
 
 
 def wait_for(pattern, path, timeout_s, what):
@@ -190,6 +204,7 @@ def main():
     first = [r for r in main_rows if r[0] < t_main0 + q]
     last = [r for r in main_rows if r[0] >= t_main1 - q]
     p99_srv_first, p99_srv_last = percentile([r[2] for r in first], 0.99) * 1e3, percentile([r[2] for r in last], 0.99) * 1e3
+    med_first, med_last = windowed_p99([r[2] for r in first]) * 1e3, windowed_p99([r[2] for r in last]) * 1e3
     p99_e2e_first, p99_e2e_last = percentile([r[3] for r in first], 0.99) * 1e3, percentile([r[3] for r in last], 0.99) * 1e3
     seqs = [int(r[1]) for r in rows]
     steady_skipped = sum(b - a - 1 for a, b in zip(seqs, seqs[1:]) if b > a + 1)
@@ -200,8 +215,8 @@ def main():
     rss_growth = (rss1 - rss0) / rss0
     rss_ok = rss_growth < 0.05
     fd_ok = quiet and fd1 == fd0
-    lat_limit = max(2 * p99_srv_first, p99_srv_first + 2.0)
-    lat_ok = len(first) > 100 and len(last) > 100 and p99_srv_last <= lat_limit
+    lat_limit = max(2 * med_first, med_first + 2.0)
+    lat_ok = len(first) > 100 and len(last) > 100 and med_last <= lat_limit
     swarm_tot = {k: s1.get(k, 0) + s2.get(k, 0) for k in s2 if k != "error_kinds"}
     swarm_tot["error_kinds"] = s1.get("error_kinds", []) + s2.get("error_kinds", [])
 
@@ -212,8 +227,10 @@ def main():
         rss0 / 1024, rss1 / 1024, 100 * rss_growth, " ".join("%.1f" % (x / 1024) for x in rss_series))
     fig_fd = "open fds %d after warm-up, %d at end%s; quiet samples %s" % (
         fd0, fd1, "" if quiet else " (server not quiet)", " ".join(str(x) for x in fd_series))
-    fig_lat = ("server p99 %.2f ms first quarter, %.2f ms last quarter (limit %.2f); e2e p99 %.2f / %.2f ms; %d frames, %d skipped"
-               % (p99_srv_first, p99_srv_last, lat_limit, p99_e2e_first, p99_e2e_last, len(rows), steady_skipped))
+    fig_lat = ("server p99 (median of 4 sub-windows) %.2f ms first quarter, %.2f ms last quarter (limit %.2f); "
+               "raw quarter p99 %.2f / %.2f ms; e2e p99 %.2f / %.2f ms; %d frames, %d skipped"
+               % (med_first, med_last, lat_limit, p99_srv_first, p99_srv_last, p99_e2e_first, p99_e2e_last, len(rows),
+                  steady_skipped))
     fig_swarm = ("%d connections, %d subscribes, %d stalls, %d closed by server (4000: %d), %d clean leaves, %d aborts, %d errors; "
                  "hub: %d slow closes, %d skipped frames, %d hub drops, %d queue drops"
                  % (swarm_tot["connects"], swarm_tot["subscribes"], swarm_tot["stalls"], swarm_tot["server_closes"],

@@ -5,11 +5,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
-  echo "web-client: node and npm are needed (Node 20.19 or newer)" >&2; exit 1
+  echo "web-client: node and npm are needed (Node 18.19 or newer: Debian 12's nodejs and npm; scripts/setup.sh installs them)" >&2; exit 1
 fi
-# Vite 7 and playwright-core need Node >= 20.19 (Debian 12's own nodejs is 18: too old)
-if ! node -e 'const [a,b]=process.versions.node.split(".").map(Number); process.exit(a>20||(a===20&&b>=19)?0:1)'; then
-  echo "web-client: Node $(node --version) is too old, 20.19 or newer is needed (e.g. NodeSource's nodejs 20)" >&2; exit 1
+# Vite 6 and playwright-core 1.61 (pinned in package-lock.json) support Node 18, Debian 12's own.
+if ! node -e 'const [a,b]=process.versions.node.split(".").map(Number); process.exit(a>18||(a===18&&b>=19)?0:1)'; then
+  echo "web-client: Node $(node --version) is too old, 18.19 or newer is needed" >&2; exit 1
 fi
 # npm ci when node_modules is absent or older than package-lock.json (npm records what it
 # installed in node_modules/.package-lock.json)

@@ -190,6 +190,11 @@ export class App {
   // ---- commands
   async command(name, args = {}) {
     if (!this.hello) return { ok: false, error: 'not connected' };
+    if (!this.hello.commandsEnabled) {
+      const error = 'commands are disabled on this server (no control token is configured)';
+      this.statusBar.message(`${name}: ${error}`);
+      return { ok: false, error };
+    }
     if (this.hello.tokenRequired && !this.controlToken) {
       const t = await this.controls.askToken();
       if (!t) return { ok: false, error: 'no control token' };

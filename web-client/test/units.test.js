@@ -143,6 +143,8 @@ test('classify tells JSON, BVH and binary apart; bad JSON is a ProtocolError', (
   assert.throws(() => checkHello({ protocol: 2, sensors: [] }), /protocol 2/);
   const h = checkHello({ protocol: 1, rate: 200, sensors: [{ name: 'T1' }], control: { token_required: true } });
   assert.equal(h.tokenRequired, true);
+  assert.equal(h.commandsEnabled, true);
+  assert.equal(checkHello({ protocol: 1, sensors: [], control: { token_required: false, enabled: false } }).commandsEnabled, false);
   assert.deepEqual(JSON.parse(subscribeMessage({ streams: ['coils', 'mesh'], rate: 60, meshEncoding: 'int16' })),
     { type: 'subscribe', streams: ['coils', 'mesh'], format: 'binary', rate: 60, mesh_encoding: 'int16' });
 });

@@ -1,4 +1,5 @@
 #include "server/core/model/orientation.hpp"
+#include "protocol/math_constants.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +7,6 @@
 namespace emalive::core {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegPerRad = 180.0 / kPi;
 }  // namespace
 

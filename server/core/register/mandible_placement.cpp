@@ -1,4 +1,5 @@
 #include "server/core/register/mandible_placement.hpp"
+#include "protocol/math_constants.hpp"
 
 #include <cmath>
 #include <limits>
@@ -45,7 +46,7 @@ MandiblePlacement placeMandible(const Eigen::Matrix3Xd& vertices, const Eigen::I
   hinge.translation() = pivot - hinge.linear() * pivot;
   out.T_head_mesh = hinge * T_occlusion;
   out.incisal_edge_mm = hinge * out.incisal_edge_mm;
-  out.hinge_angle_deg = angle * 180.0 / M_PI;
+  out.hinge_angle_deg = angle * kDegPerRad;
   out.coil_residual_mm = (hinge * site - *jaw_coil).norm();
   return out;
 }

@@ -1,4 +1,5 @@
 #include "server/core/register/palate_region.hpp"
+#include "protocol/math_constants.hpp"
 
 #include <Eigen/Geometry>
 #include <cmath>
@@ -8,7 +9,7 @@ namespace emalive::core::registration {
 std::vector<int> selectPalateRegion(const Eigen::Matrix3Xd& vertices, const Eigen::Matrix3Xi& triangles,
                                     const Plane& midsagittal, const Eigen::Vector3d& down,
                                     const PalateRegionOptions& options) {
-  const double min_cos = std::cos(options.max_angle_deg * M_PI / 180.0);
+  const double min_cos = std::cos(options.max_angle_deg * kRadPerDeg);
   std::vector<int> out;
   for (int t = 0; t < triangles.cols(); ++t) {
     const Eigen::Vector3d a = vertices.col(triangles(0, t)), b = vertices.col(triangles(1, t)),

@@ -1,4 +1,5 @@
 #include "server/core/register/palate_registration.hpp"
+#include "protocol/math_constants.hpp"
 
 #include <algorithm>
 #include <limits>
@@ -150,7 +151,7 @@ PalateRegistration registerPalate(const Eigen::Matrix3Xd& vertices, const Eigen:
   int best_region = 0;
   for (int sign : {1, -1}) {
     for (int r = 0; r < o.rotation_starts; ++r) {
-      const double th = 2.0 * M_PI * r / o.rotation_starts;
+      const double th = kTwoPi * r / o.rotation_starts;
       const Vector3d a = std::cos(th) * u1 + std::sin(th) * u2, lat = double(sign) * sym.normal;
       Eigen::Matrix3d R;  // head -> scan: x -> a, y -> lat, z -> a x lat
       R << a, lat, a.cross(lat);

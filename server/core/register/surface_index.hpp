@@ -11,6 +11,8 @@
 #include <memory>
 #include <vector>
 
+#include "server/core/geometry/closest_point_on_triangle.hpp"
+
 namespace emalive::core::registration {
 
 struct SurfacePoint {
@@ -20,9 +22,8 @@ struct SurfacePoint {
   double distance_mm = 0;
 };
 
-// Closest point on triangle (a, b, c) to p (Ericson, Real-Time Collision Detection, 5.1.5).
-Eigen::Vector3d closestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                                       const Eigen::Vector3d& b, const Eigen::Vector3d& c);
+// core::closestPointOnTriangle (server/core/geometry/closest_point_on_triangle.hpp), here too.
+using core::closestPointOnTriangle;
 
 class SurfaceIndex {
  public:

@@ -1,4 +1,5 @@
 #include "server/core/register/symmetry_plane.hpp"
+#include "protocol/math_constants.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -78,7 +79,7 @@ SymmetryPlane estimateSymmetryPlane(const Eigen::Matrix3Xd& vertices, const Surf
       Vector3d n = axes.col(a);
       if (tilt > 0) {
         const Vector3d about = axes.col((a + 1 + (tilt - 1) / 2) % 3);
-        const double angle = (tilt % 2 ? 1.0 : -1.0) * 15.0 * M_PI / 180.0;
+        const double angle = (tilt % 2 ? 1.0 : -1.0) * 15.0 * kRadPerDeg;
         n = Eigen::AngleAxisd(angle, about) * n;
       }
       const Plane p = refine(sparse, surface, Plane{n, n.dot(centroid)}, 6);

@@ -1,4 +1,5 @@
 #include "server/core/rig/jaw_hinge.hpp"
+#include "protocol/math_constants.hpp"
 
 #include <Eigen/Dense>
 
@@ -94,7 +95,7 @@ JawHingeFit fitJawHinge(const std::vector<Eigen::Vector3d>& path_mm, double min_
   }
   fit.radius_mm = r;
   fit.rms_mm = std::sqrt(ss / n);
-  fit.arc_deg = (amax - amin) * 180.0 / M_PI;
+  fit.arc_deg = (amax - amin) * kDegPerRad;
   fit.hinge.pivot_mm = mean + c.x() * e1 + c.y() * e2;
   fit.hinge.axis = axis;
   if (!std::isfinite(r) || fit.arc_deg < min_arc_deg) {

@@ -65,7 +65,6 @@ class Rig {
   const TriMesh& tongueRest() const { return tongue_; }
   const SkinWeights& weights() const { return weights_; }
   const SplineIkChain& chain() const { return chain_; }
-  const ArcLengthPolyline& restCurve() const { return rest_polyline_; }
   // The collision pass, or nullptr when there is none (description().collision disabled, or a
   // collider not yet installed by setCollider).
   const TongueCollider* collider() const { return collide_ ? &collider_ : nullptr; }

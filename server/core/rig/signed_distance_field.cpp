@@ -1,6 +1,7 @@
 #include "server/core/rig/signed_distance_field.hpp"
 
 #include "server/core/rig/rig_error.hpp"
+#include "server/core/geometry/closest_point_on_triangle.hpp"
 
 #include <Eigen/Geometry>
 
@@ -16,32 +17,6 @@ namespace emalive::core::rig {
 namespace {
 
 using V3 = Eigen::Vector3d;
-
-// Closest feature of a triangle: its interior, an edge (ab, bc, ca) or a vertex (a, b, c).
-enum Feature { kFace, kEdgeAB, kEdgeBC, kEdgeCA, kVertA, kVertB, kVertC };
-
-// Closest point on triangle abc to p and the feature it lies on (Ericson, Real-Time Collision
-// Detection, 5.1.5: Voronoi regions by barycentric tests).
-V3 closestOnTriangle(const V3& p, const V3& a, const V3& b, const V3& c, Feature& f) {
-  const V3 ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return f = kVertA, a;
-  const V3 bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return f = kVertB, b;
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return f = kEdgeAB, a + (d1 / (d1 - d3)) * ab;
-  const V3 cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return f = kVertC, c;
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return f = kEdgeCA, a + (d2 / (d2 - d6)) * ac;
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
-    return f = kEdgeBC, b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
-  const double denom = 1.0 / (va + vb + vc);
-  return f = kFace, a + ab * (vb * denom) + ac * (vc * denom);
-}
 
 int findRoot(std::vector<int>& parent, int v) {
   while (parent[v] != v) v = parent[v] = parent[parent[v]];
@@ -62,29 +37,26 @@ struct Surface {
   std::vector<std::vector<int>> comp_tris;
 
   // Closest point of triangle t to q.
-  V3 closest(int t, const V3& q) const {
-    Feature f;
-    return closestOnTriangle(q, p[tri[t].x()], p[tri[t].y()], p[tri[t].z()], f);
-  }
+  V3 closest(int t, const V3& q) const { return closestPointOnTriangle(q, p[tri[t].x()], p[tri[t].y()], p[tri[t].z()]); }
 
   // +1 outside, -1 inside, by the pseudo-normal of t's feature closest to q (open sheets).
   float sign(int t, const V3& q) const {
-    Feature f;
+    using F = TriangleFeature;
     const Eigen::Vector3i& v = tri[t];
-    const V3 c = closestOnTriangle(q, p[v.x()], p[v.y()], p[v.z()], f);
-    V3 n;
+    const TrianglePoint c = closestOnTriangle(q, p[v.x()], p[v.y()], p[v.z()]);
+    V3 n = face_n[t];
     bool rim = false;
-    switch (f) {
-      case kFace: n = face_n[t]; break;
-      case kEdgeAB: n = edge_n[t][0], rim = edge_rim[t][0]; break;
-      case kEdgeBC: n = edge_n[t][1], rim = edge_rim[t][1]; break;
-      case kEdgeCA: n = edge_n[t][2], rim = edge_rim[t][2]; break;
-      case kVertA: n = vert_n[v.x()], rim = vert_rim[v.x()]; break;
-      case kVertB: n = vert_n[v.y()], rim = vert_rim[v.y()]; break;
-      default: n = vert_n[v.z()], rim = vert_rim[v.z()]; break;
+    switch (c.feature) {
+      case F::Face: break;
+      case F::EdgeAB: n = edge_n[t][0], rim = edge_rim[t][0]; break;
+      case F::EdgeBC: n = edge_n[t][1], rim = edge_rim[t][1]; break;
+      case F::EdgeCA: n = edge_n[t][2], rim = edge_rim[t][2]; break;
+      case F::VertexA: n = vert_n[v.x()], rim = vert_rim[v.x()]; break;
+      case F::VertexB: n = vert_n[v.y()], rim = vert_rim[v.y()]; break;
+      case F::VertexC: n = vert_n[v.z()], rim = vert_rim[v.z()]; break;
     }
     if (rim) return 1.0f;
-    return (q - c).dot(n) < 0 ? -1.0f : 1.0f;
+    return (q - c.point).dot(n) < 0 ? -1.0f : 1.0f;
   }
 };
 
@@ -170,6 +142,186 @@ Surface prepare(const TriMesh& mesh) {
   return s;
 }
 
+// The sampling grid and the per-node search of the closest triangle (set-up only).
+class GridBuild {
+ public:
+  GridBuild(const Surface& surface, const V3& origin, double h, const int dims[3], const std::atomic<bool>* cancel)
+      : s(surface), o0(origin), h(h), nx(dims[0]), ny(dims[1]), nz(dims[2]), nodes(long(nx) * ny * nz), cancel_(cancel),
+        dist(nodes), closest(nodes) {}
+
+  long index(int i, int j, int k) const { return (static_cast<long>(k) * ny + j) * nx + i; }
+  V3 node(int i, int j, int k) const { return V3(o0.x() + i * h, o0.y() + j * h, o0.z() + k * h); }
+  // Cancellation (SdfOptions::cancel) is polled between batches of work of ~a millisecond.
+  void stopIfCancelled() const {
+    if (cancel_ && cancel_->load(std::memory_order_relaxed)) throw RigError("signed distance field: build cancelled");
+  }
+
+  // Closest triangle (of `tris`) and distance per node into closest/dist: exact within ~2 voxels
+  // of each triangle, then closest-triangle propagation by fast sweeping: each node tries the
+  // closest triangles of its 3 upwind face neighbours, in the 8 diagonal sweep orders, twice. A
+  // node within 2 voxels already has its exact closest triangle (it lies in the grown box of
+  // every triangle that near) and is skipped.
+  template <typename DistanceTo>
+  void closestField(const std::vector<int>& tris, DistanceTo&& distanceTo) {
+    std::fill(dist.begin(), dist.end(), std::numeric_limits<double>::infinity());
+    std::fill(closest.begin(), closest.end(), -1);
+    const int dims[3] = {nx, ny, nz};
+    for (std::size_t done = 0; done < tris.size(); ++done) {
+      if (done % 256 == 0) stopIfCancelled();
+      const int t = tris[done];
+      Eigen::AlignedBox3d tb;
+      for (int e = 0; e < 3; ++e) tb.extend(s.p[s.tri[t][e]]);
+      int lo[3], hi[3];
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::max(0, static_cast<int>(std::floor((tb.min()[a] - o0[a]) / h)) - 2);
+        hi[a] = std::min(dims[a] - 1, static_cast<int>(std::ceil((tb.max()[a] - o0[a]) / h)) + 2);
+      }
+      for (int k = lo[2]; k <= hi[2]; ++k)
+        for (int j = lo[1]; j <= hi[1]; ++j)
+          for (int i = lo[0]; i <= hi[0]; ++i) {
+            const long n = index(i, j, k);
+            const double d = distanceTo(t, node(i, j, k));
+            if (d < dist[n]) dist[n] = d, closest[n] = t;
+          }
+    }
+    for (int pass = 0; pass < 2; ++pass)
+      for (int dirs = 0; dirs < 8; ++dirs) {
+        const int di = dirs & 1 ? -1 : 1, dj = dirs & 2 ? -1 : 1, dk = dirs & 4 ? -1 : 1;
+        for (int k = dk > 0 ? 0 : nz - 1; k >= 0 && k < nz; k += dk, stopIfCancelled())
+          for (int j = dj > 0 ? 0 : ny - 1; j >= 0 && j < ny; j += dj)
+            for (int i = di > 0 ? 0 : nx - 1; i >= 0 && i < nx; i += di) {
+              const long n = index(i, j, k);
+              if (dist[n] <= 2.0 * h) continue;
+              for (int m = 1; m < 8; m <<= 1) {
+                const int a = i - (m & 1 ? di : 0), b = j - (m & 2 ? dj : 0), c = k - (m & 4 ? dk : 0);
+                if (a < 0 || a >= nx || b < 0 || b >= ny || c < 0 || c >= nz) continue;
+                const int t = closest[index(a, b, c)];
+                if (t < 0 || t == closest[n]) continue;
+                const double d = distanceTo(t, node(i, j, k));
+                if (d < dist[n]) dist[n] = d, closest[n] = t;
+              }
+            }
+      }
+  }
+
+  // Step 1a. Inside masks of the closed components: exact by ray parity along the grid's x
+  // lines (lines nudged off the nodes by a tiny odd offset so that they miss edges and vertices).
+  void markInsideClosed() {
+    const double ey = 1.2345e-5 * h, ez = 2.7183e-5 * h;
+    std::vector<std::pair<long, double>> hits;  // (line k·ny + j, crossing x)
+    for (int c = 0; c < static_cast<int>(s.comp_closed.size()); ++c) {
+      if (!s.comp_closed[c]) continue;
+      stopIfCancelled();
+      hits.clear();
+      for (int t : s.comp_tris[c]) {
+        const V3 &a = s.p[s.tri[t].x()], &b = s.p[s.tri[t].y()], &e = s.p[s.tri[t].z()];
+        const double det = (b.y() - a.y()) * (e.z() - a.z()) - (b.z() - a.z()) * (e.y() - a.y());
+        if (std::abs(det) < 1e-18) continue;  // parallel to the lines
+        const int j0 = std::max(0, static_cast<int>(std::ceil((std::min({a.y(), b.y(), e.y()}) - o0.y() - ey) / h)));
+        const int j1 = std::min(ny - 1, static_cast<int>(std::floor((std::max({a.y(), b.y(), e.y()}) - o0.y() - ey) / h)));
+        const int k0 = std::max(0, static_cast<int>(std::ceil((std::min({a.z(), b.z(), e.z()}) - o0.z() - ez) / h)));
+        const int k1 = std::min(nz - 1, static_cast<int>(std::floor((std::max({a.z(), b.z(), e.z()}) - o0.z() - ez) / h)));
+        for (int k = k0; k <= k1; ++k)
+          for (int j = j0; j <= j1; ++j) {
+            const double qy = o0.y() + j * h + ey - a.y(), qz = o0.z() + k * h + ez - a.z();
+            const double u = (qy * (e.z() - a.z()) - qz * (e.y() - a.y())) / det;
+            const double v = ((b.y() - a.y()) * qz - (b.z() - a.z()) * qy) / det;
+            if (u < 0 || v < 0 || u + v > 1) continue;
+            hits.push_back({static_cast<long>(k) * ny + j, a.x() + u * (b.x() - a.x()) + v * (e.x() - a.x())});
+          }
+      }
+      std::sort(hits.begin(), hits.end());
+      for (std::size_t i = 0; i < hits.size();) {
+        std::size_t end = i;
+        while (end < hits.size() && hits[end].first == hits[i].first) ++end;
+        std::size_t next = i;  // first crossing beyond the node
+        for (int x = 0; x < nx; ++x) {
+          const double nxp = o0.x() + x * h;
+          while (next < end && hits[next].second < nxp) ++next;
+          if ((next - i) % 2 == 1) markInside(hits[i].first * nx + x, c);
+        }
+        i = end;
+      }
+    }
+  }
+
+  // Step 1b. Open sheets: the solid behind them. A node is inside when, of the sheet's
+  // triangles, the closest one's closest feature has it behind (pseudo-normal; rim features
+  // count as outside).
+  void markInsideOpenSheets() {
+    auto plain = [&](int t, const V3& q) { return (q - s.closest(t, q)).norm(); };
+    for (int c = 0; c < static_cast<int>(s.comp_closed.size()); ++c) {
+      if (s.comp_closed[c]) continue;
+      closestField(s.comp_tris[c], plain);
+      for (int k = 0; k < nz; ++k)
+        for (int j = 0; j < ny; ++j)
+          for (int i = 0; i < nx; ++i) {
+            const long n = index(i, j, k);
+            if (closest[n] < 0 || s.sign(closest[n], node(i, j, k)) > 0) continue;
+            markInside(n, c);
+          }
+    }
+  }
+
+  // Is q (on a triangle of component c) inside another component's solid? Nearest node's mask.
+  bool insideOther(const V3& q, int c) const {
+    const V3 g = (q - o0) / h;
+    const int i = static_cast<int>(std::floor(g.x() + 0.5)), j = static_cast<int>(std::floor(g.y() + 0.5)),
+              k = static_cast<int>(std::floor(g.z() + 0.5));
+    if (i < 0 || j < 0 || k < 0 || i >= nx || j >= ny || k >= nz) return false;
+    const long n = index(i, j, k);
+    return inside_count[n] >= 2 || (inside_count[n] == 1 && inside_owner[n] != c);
+  }
+
+  // Step 2. The union's surface: the triangles, less the parts inside another closed component
+  // (a tooth root in the gum, a sheet's rim tucked into the ridge). A triangle with all three
+  // vertices inside another component is dropped; for the rest, a closest point inside another
+  // component does not count. Returns how many triangles were dropped.
+  int closestOnExposedSurface() {
+    std::vector<int> surface;
+    const int nt = static_cast<int>(s.tri.size());
+    for (int t = 0; t < nt; ++t) {
+      bool all = true;
+      for (int e = 0; e < 3 && all; ++e) all = insideOther(s.p[s.tri[t][e]], s.comp[t]);
+      if (!all) surface.push_back(t);
+    }
+    if (surface.empty()) throw RigError("signed distance field: every triangle is buried");
+    auto exposed = [&](int t, const V3& q) {
+      const V3 c = s.closest(t, q);
+      return insideOther(c, s.comp[t]) ? std::numeric_limits<double>::infinity() : (q - c).norm();
+    };
+    closestField(surface, exposed);
+    return nt - static_cast<int>(surface.size());
+  }
+
+  // Step 3. Signed values: the distance, negative inside any component's solid.
+  std::vector<float> signedValues() const {
+    std::vector<float> values(static_cast<std::size_t>(nodes));
+    for (long n = 0; n < nodes; ++n) {
+      const float sign = inside_count[n] > 0 ? -1.0f : 1.0f;
+      values[n] = sign * (closest[n] < 0 ? std::numeric_limits<float>::max() : static_cast<float>(dist[n]));
+    }
+    return values;
+  }
+
+ private:
+  void markInside(long n, int component) {
+    if (inside_count[n] < 255) ++inside_count[n];
+    inside_owner[n] = component;
+  }
+
+  const Surface& s;
+  const V3 o0;
+  const double h;
+  const int nx, ny, nz;
+  const long nodes;
+  const std::atomic<bool>* cancel_;
+  std::vector<double> dist;
+  std::vector<int> closest;
+  std::vector<std::uint8_t> inside_count = std::vector<std::uint8_t>(static_cast<std::size_t>(nodes), 0);
+  std::vector<int> inside_owner = std::vector<int>(static_cast<std::size_t>(nodes), -1);
+};
+
 }  // namespace
 
 SignedDistanceField::SignedDistanceField(const TriMesh& mesh, const SdfOptions& o) {
@@ -177,11 +329,10 @@ SignedDistanceField::SignedDistanceField(const TriMesh& mesh, const SdfOptions& 
     throw RigError("signed distance field: voxel_mm must be > 0");
   if (!(o.padding_mm >= 0)) throw RigError("signed distance field: padding_mm must be >= 0");
   const Surface s = prepare(mesh);
-  const int nt = static_cast<int>(s.tri.size());
-  const int comps = static_cast<int>(s.comp_closed.size());
-  components_ = comps;
+  components_ = static_cast<int>(s.comp_closed.size());
   closed_components_ = static_cast<int>(std::count(s.comp_closed.begin(), s.comp_closed.end(), 1));
 
+  // The grid: the mesh's box with padding, clipped, at voxel_mm.
   Eigen::AlignedBox3d box;
   for (const V3& q : s.p) box.extend(q);
   box.min().array() -= o.padding_mm;
@@ -205,154 +356,12 @@ SignedDistanceField::SignedDistanceField(const TriMesh& mesh, const SdfOptions& 
   voxel_ = static_cast<float>(h);
   inv_voxel_ = 1.0f / voxel_;
   cell_diagonal_ = std::sqrt(3.0f) * voxel_;  // bound used by fartherThan (see there)
-  const V3 o0 = box.min();
-  auto node = [&](int i, int j, int k) { return V3(o0.x() + i * h, o0.y() + j * h, o0.z() + k * h); };
 
-  // Closest triangle (of `tris`) and distance per node: exact within ~2 voxels of each
-  // triangle, then closest-triangle propagation by fast sweeping: each node tries the closest
-  // triangles of its 3 upwind face neighbours, in the 8 diagonal sweep orders, twice. A node
-  // within 2 voxels already has its exact closest triangle (it lies in the grown box of every
-  // triangle that near) and is skipped.
-  std::vector<double> dist(nodes);
-  std::vector<int> closest(nodes);
-  // Cancellation (SdfOptions::cancel) is polled between batches of work of ~a millisecond.
-  auto stopIfCancelled = [&] {
-    if (o.cancel && o.cancel->load(std::memory_order_relaxed))
-      throw RigError("signed distance field: build cancelled");
-  };
-  auto closestField = [&](const std::vector<int>& tris, auto&& distanceTo) {
-    std::fill(dist.begin(), dist.end(), std::numeric_limits<double>::infinity());
-    std::fill(closest.begin(), closest.end(), -1);
-    for (std::size_t done = 0; done < tris.size(); ++done) {
-      if (done % 256 == 0) stopIfCancelled();
-      const int t = tris[done];
-      Eigen::AlignedBox3d tb;
-      for (int e = 0; e < 3; ++e) tb.extend(s.p[s.tri[t][e]]);
-      int lo[3], hi[3];
-      for (int a = 0; a < 3; ++a) {
-        lo[a] = std::max(0, static_cast<int>(std::floor((tb.min()[a] - o0[a]) / h)) - 2);
-        hi[a] = std::min(dims[a] - 1, static_cast<int>(std::ceil((tb.max()[a] - o0[a]) / h)) + 2);
-      }
-      for (int k = lo[2]; k <= hi[2]; ++k)
-        for (int j = lo[1]; j <= hi[1]; ++j)
-          for (int i = lo[0]; i <= hi[0]; ++i) {
-            const long n = index(i, j, k);
-            const double d = distanceTo(t, node(i, j, k));
-            if (d < dist[n]) dist[n] = d, closest[n] = t;
-          }
-    }
-    for (int pass = 0; pass < 2; ++pass)
-      for (int dirs = 0; dirs < 8; ++dirs) {
-        const int di = dirs & 1 ? -1 : 1, dj = dirs & 2 ? -1 : 1, dk = dirs & 4 ? -1 : 1;
-        for (int k = dk > 0 ? 0 : nz_ - 1; k >= 0 && k < nz_; k += dk, stopIfCancelled())
-          for (int j = dj > 0 ? 0 : ny_ - 1; j >= 0 && j < ny_; j += dj)
-            for (int i = di > 0 ? 0 : nx_ - 1; i >= 0 && i < nx_; i += di) {
-              const long n = index(i, j, k);
-              if (dist[n] <= 2.0 * h) continue;
-              for (int m = 1; m < 8; m <<= 1) {
-                const int a = i - (m & 1 ? di : 0), b = j - (m & 2 ? dj : 0), c = k - (m & 4 ? dk : 0);
-                if (a < 0 || a >= nx_ || b < 0 || b >= ny_ || c < 0 || c >= nz_) continue;
-                const int t = closest[index(a, b, c)];
-                if (t < 0 || t == closest[n]) continue;
-                const double d = distanceTo(t, node(i, j, k));
-                if (d < dist[n]) dist[n] = d, closest[n] = t;
-              }
-            }
-      }
-  };
-
-  // 1. Inside masks. Closed components: exact by ray parity along the grid's x lines
-  // (lines nudged off the nodes by a tiny odd offset so that they miss edges and vertices).
-  std::vector<std::uint8_t> inside_count(nodes, 0);
-  std::vector<int> inside_owner(nodes, -1);
-  const double ey = 1.2345e-5 * h, ez = 2.7183e-5 * h;
-  std::vector<std::pair<long, double>> hits;  // (line k·ny + j, crossing x)
-  for (int c = 0; c < comps; ++c) {
-    if (!s.comp_closed[c]) continue;
-    stopIfCancelled();
-    hits.clear();
-    for (int t : s.comp_tris[c]) {
-      const V3 &a = s.p[s.tri[t].x()], &b = s.p[s.tri[t].y()], &e = s.p[s.tri[t].z()];
-      const double det = (b.y() - a.y()) * (e.z() - a.z()) - (b.z() - a.z()) * (e.y() - a.y());
-      if (std::abs(det) < 1e-18) continue;  // parallel to the lines
-      const int j0 = std::max(0, static_cast<int>(std::ceil((std::min({a.y(), b.y(), e.y()}) - o0.y() - ey) / h)));
-      const int j1 = std::min(ny_ - 1, static_cast<int>(std::floor((std::max({a.y(), b.y(), e.y()}) - o0.y() - ey) / h)));
-      const int k0 = std::max(0, static_cast<int>(std::ceil((std::min({a.z(), b.z(), e.z()}) - o0.z() - ez) / h)));
-      const int k1 = std::min(nz_ - 1, static_cast<int>(std::floor((std::max({a.z(), b.z(), e.z()}) - o0.z() - ez) / h)));
-      for (int k = k0; k <= k1; ++k)
-        for (int j = j0; j <= j1; ++j) {
-          const double qy = o0.y() + j * h + ey - a.y(), qz = o0.z() + k * h + ez - a.z();
-          const double u = (qy * (e.z() - a.z()) - qz * (e.y() - a.y())) / det;
-          const double v = ((b.y() - a.y()) * qz - (b.z() - a.z()) * qy) / det;
-          if (u < 0 || v < 0 || u + v > 1) continue;
-          hits.push_back({static_cast<long>(k) * ny_ + j, a.x() + u * (b.x() - a.x()) + v * (e.x() - a.x())});
-        }
-    }
-    std::sort(hits.begin(), hits.end());
-    for (std::size_t i = 0; i < hits.size();) {
-      std::size_t end = i;
-      while (end < hits.size() && hits[end].first == hits[i].first) ++end;
-      std::size_t next = i;  // first crossing beyond the node
-      for (int x = 0; x < nx_; ++x) {
-        const double nxp = o0.x() + x * h;
-        while (next < end && hits[next].second < nxp) ++next;
-        if ((next - i) % 2 == 1) {
-          const long n = hits[i].first * nx_ + x;
-          if (inside_count[n] < 255) ++inside_count[n];
-          inside_owner[n] = c;
-        }
-      }
-      i = end;
-    }
-  }
-  // Open sheets: the solid behind them. A node is inside when, of the sheet's triangles, the
-  // closest one's closest feature has it behind (pseudo-normal; rim features count as outside).
-  auto plain = [&](int t, const V3& q) { return (q - s.closest(t, q)).norm(); };
-  for (int c = 0; c < comps; ++c) {
-    if (s.comp_closed[c]) continue;
-    closestField(s.comp_tris[c], plain);
-    for (int k = 0; k < nz_; ++k)
-      for (int j = 0; j < ny_; ++j)
-        for (int i = 0; i < nx_; ++i) {
-          const long n = index(i, j, k);
-          if (closest[n] < 0 || s.sign(closest[n], node(i, j, k)) > 0) continue;
-          if (inside_count[n] < 255) ++inside_count[n];
-          inside_owner[n] = c;
-        }
-  }
-  // Is q (on a triangle of component c) inside another component's solid? Nearest node's mask.
-  auto insideOther = [&](const V3& q, int c) {
-    const V3 g = (q - o0) / h;
-    const int i = static_cast<int>(std::floor(g.x() + 0.5)), j = static_cast<int>(std::floor(g.y() + 0.5)),
-              k = static_cast<int>(std::floor(g.z() + 0.5));
-    if (i < 0 || j < 0 || k < 0 || i >= nx_ || j >= ny_ || k >= nz_) return false;
-    const long n = index(i, j, k);
-    return inside_count[n] >= 2 || (inside_count[n] == 1 && inside_owner[n] != c);
-  };
-  // The union's surface: the triangles, less the parts inside another closed component (a
-  // tooth root in the gum, a sheet's rim tucked into the ridge). A triangle with all three
-  // vertices inside another component is dropped; for the rest, a closest point inside another
-  // component does not count.
-  std::vector<int> surface;
-  for (int t = 0; t < nt; ++t) {
-    bool all = true;
-    for (int e = 0; e < 3 && all; ++e) all = insideOther(s.p[s.tri[t][e]], s.comp[t]);
-    if (!all) surface.push_back(t);
-  }
-  if (surface.empty()) throw RigError("signed distance field: every triangle is buried");
-  buried_triangles_ = nt - static_cast<int>(surface.size());
-  auto exposed = [&](int t, const V3& q) {
-    const V3 c = s.closest(t, q);
-    return insideOther(c, s.comp[t]) ? std::numeric_limits<double>::infinity() : (q - c).norm();
-  };
-  closestField(surface, exposed);
-
-  // Signs from the masks.
-  values_.resize(nodes);
-  for (long n = 0; n < nodes; ++n) {
-    const float sign = inside_count[n] > 0 ? -1.0f : 1.0f;
-    values_[n] = sign * (closest[n] < 0 ? std::numeric_limits<float>::max() : static_cast<float>(dist[n]));
-  }
+  GridBuild build(s, box.min(), h, dims, o.cancel);
+  build.markInsideClosed();
+  build.markInsideOpenSheets();
+  buried_triangles_ = build.closestOnExposedSurface();
+  values_ = build.signedValues();
 }
 
 bool SignedDistanceField::sample(const Eigen::Vector3f& p, float& distance_mm,

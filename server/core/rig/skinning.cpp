@@ -39,7 +39,10 @@ LinearBlendSkinner::LinearBlendSkinner(const Eigen::Matrix3Xf& rest_positions,
       if (weights.weights(k, v) > 0.0f)
         slots[used++] = {std::clamp(weights.bones(k, v), 0, bone_count - 1), weights.weights(k, v)};
     if (used == 0) slots[used++] = {std::clamp(weights.bones(0, v), 0, bone_count - 1), 1.0f};
-    std::sort(slots.begin(), slots.begin() + used);
+    // Insertion sort of at most kMaxInfluences slots (std::sort's inlined threshold of 16 makes
+    // gcc 12 at -O2 warn about this 4-element array).
+    for (int i = 1; i < used; ++i)
+      for (int j = i; j > 0 && slots[j] < slots[j - 1]; --j) std::swap(slots[j], slots[j - 1]);
     std::array<int, kMaxInfluences> key;
     std::array<float, kMaxInfluences> w;
     for (int k = 0; k < kMaxInfluences; ++k) {

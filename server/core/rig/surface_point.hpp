@@ -23,11 +23,6 @@ struct SurfacePoint {
   }
 };
 
-// Barycentric weights of the point of triangle abc nearest p (Ericson, Real-Time Collision
-// Detection, 5.1.5: Voronoi regions by barycentric tests).
-Eigen::Vector3d closestBarycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                                   const Eigen::Vector3d& b, const Eigen::Vector3d& c);
-
 // The surface point of `mesh` nearest p (brute force over the triangles: set-up only).
 // triangle = -1 when the mesh has none.
 SurfacePoint nearestSurfacePoint(const TriMesh& mesh, const Eigen::Vector3d& p);

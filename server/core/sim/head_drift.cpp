@@ -3,11 +3,11 @@
 #include <cmath>
 
 #include "server/core/sim/prng.hpp"
+#include "protocol/math_constants.hpp"
 
 namespace emalive::core {
 
 namespace {
-constexpr double kTwoPi = 6.283185307179586;
 constexpr double kRadPerDeg = kTwoPi / 360.0;
 }  // namespace
 

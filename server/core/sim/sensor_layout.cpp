@@ -142,14 +142,6 @@ SensorLayout ag501GreekLayout() {
   return l;
 }
 
-std::string layoutSourceDir() {
-#ifdef EMALIVE_LAYOUT_DIR
-  return EMALIVE_LAYOUT_DIR;
-#else
-  return "config/layouts";
-#endif
-}
-
 std::optional<SensorLayout> builtinLayout(const std::string& name) {
   if (name == "mngu0") return mngu0Layout();
   if (name == "ag501-greek") return ag501GreekLayout();

@@ -47,11 +47,22 @@ struct SensorSpec {
   SensorRole role = SensorRole::Unused;
   Eigen::Vector3d rest_pos_mm = Eigen::Vector3d::Zero();  // Autokal
   Eigen::Vector3d rest_axis = Eigen::Vector3d::UnitX();   // Autokal, unit
+  // Degrees of freedom the device reports: 5 (position and coil axis, the AG500/AG501 coils and
+  // the Wave's 5-DOF sensors) or 6 (also the roll: the Wave's 6-DOF reference). A 6-DOF
+  // reference sensor's full rotation can define the head frame directly.
+  int dof = 5;
+  // For devices that report a full rotation (NDI Wave quaternions): which local axis of the
+  // sensor's frame is the coil axis (0 x, 1 y, 2 z). The public RTC3D material does not say;
+  // local z is the default (docs/devices.md).
+  int coil_axis = 2;
 };
 
 struct SensorLayout {
   std::string name;
   std::string description;
+  // The frame of the rest poses: "autokal_mm" (the AG500's) or "device_mm" (any other device's
+  // own frame, e.g. the NDI Wave field generator's).
+  std::string frame = "autokal_mm";
   std::vector<SensorSpec> channels;  // channels[c] is device channel c + 1
 
   int channelCount() const { return static_cast<int>(channels.size()); }
@@ -69,8 +80,5 @@ SensorLayout mngu0Layout();
 SensorLayout ag501GreekLayout();
 // By name ("mngu0", "ag501-greek"); nullopt when unknown.
 std::optional<SensorLayout> builtinLayout(const std::string& name);
-// The config/layouts folder of the source tree this library was built from (a path only; it
-// may not exist where the binary runs).
-std::string layoutSourceDir();
 
 }  // namespace emalive::core

@@ -77,9 +77,11 @@ class Parser {
     json root = parseJsonObject(text, source_);
     if (auto f = string(root, "", "format", false); !f.empty() && f != "emalive-sensor-layout")
       fail("format", "\"emalive-sensor-layout\"", "\"" + f + "\"");
-    if (auto f = string(root, "", "frame", false); !f.empty() && f != "autokal_mm")
-      fail("frame", "\"autokal_mm\"", "\"" + f + "\"");
+    const std::string frame = string(root, "", "frame", false);
+    if (!frame.empty() && frame != "autokal_mm" && frame != "device_mm")
+      fail("frame", "\"autokal_mm\" or \"device_mm\"", "\"" + frame + "\"");
     SensorLayout l;
+    if (!frame.empty()) l.frame = frame;
     l.name = string(root, "", "name", false);
     l.description = string(root, "", "description", false);
     const json& chans = member(root, "", "channels");
@@ -113,6 +115,16 @@ class Parser {
         fail(path + "rest_axis", "a value (or rest_angles_deg)", "nothing (key missing)");
       }
       if (!s.rest_pos_mm.allFinite()) fail(path + "rest_position_mm", "finite numbers", "NaN/Inf");
+      if (auto it = c.find("dof"); it != c.end()) {
+        if (!it->is_number_integer() || (it->get<long long>() != 5 && it->get<long long>() != 6))
+          fail(path + "dof", "5 or 6", shown(*it));
+        s.dof = static_cast<int>(it->get<long long>());
+      }
+      if (auto it = c.find("coil_axis"); it != c.end()) {
+        const std::string a = it->is_string() ? it->get<std::string>() : std::string();
+        if (a != "x" && a != "y" && a != "z") fail(path + "coil_axis", "\"x\", \"y\" or \"z\"", shown(*it));
+        s.coil_axis = a[0] - 'x';
+      }
       l.channels.push_back(s);
     }
     return l;
@@ -131,7 +143,7 @@ std::string layoutToJson(const SensorLayout& layout) {
   head["version"] = 1;
   head["name"] = layout.name;
   head["description"] = layout.description;
-  head["frame"] = "autokal_mm";
+  head["frame"] = layout.frame;
   std::string out = "{\n";
   for (auto it = head.begin(); it != head.end(); ++it)
     out += "  " + json(it.key()).dump() + ": " + it.value().dump() + ",\n";
@@ -144,6 +156,8 @@ std::string layoutToJson(const SensorLayout& layout) {
     j["role"] = roleName(s.role);
     j["rest_position_mm"] = vec(s.rest_pos_mm);
     j["rest_axis"] = vec(s.rest_axis);
+    if (s.dof != 5) j["dof"] = s.dof;
+    if (s.coil_axis != 2) j["coil_axis"] = std::string(1, static_cast<char>('x' + s.coil_axis));
     out += "    " + j.dump() + (c + 1 < layout.channelCount() ? ",\n" : "\n");
   }
   out += "  ]\n}\n";

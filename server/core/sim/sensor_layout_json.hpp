@@ -10,7 +10,9 @@
 //     {"channel": 1, "name": "T1", "role": "tongue_tip",
 //      "rest_position_mm": [47, 0, -45], "rest_axis": [0.94, 0, -0.34]},   // or
 //      "rest_angles_deg": [phi, theta] instead of rest_axis
+//      optional: "dof": 5 | 6 (default 5), "coil_axis": "x" | "y" | "z" (default "z")
 //     ...]
+// "frame" is "autokal_mm" (default) or "device_mm".
 // }
 // "channel" must count 1, 2, 3, ... in order; rest_axis must be non-zero (it is normalised).
 #include <nlohmann/json_fwd.hpp>

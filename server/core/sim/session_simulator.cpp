@@ -4,11 +4,11 @@
 #include <stdexcept>
 
 #include "server/core/solve/head_frame.hpp"
+#include "protocol/math_constants.hpp"
 
 namespace emalive::core {
 
 namespace {
-constexpr double kTwoPi = 6.283185307179586;
 
 // Independent sub-seeds: 0 motion, 1 head drift, 2 noise.
 std::uint64_t subSeed(std::uint64_t seed, int k) {

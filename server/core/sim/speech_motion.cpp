@@ -1,4 +1,5 @@
 #include "server/core/sim/speech_motion.hpp"
+#include "protocol/math_constants.hpp"
 
 #include <algorithm>
 #include <iterator>
@@ -7,7 +8,6 @@
 namespace emalive::core {
 
 namespace {
-constexpr double kTwoPi = 6.283185307179586;
 constexpr double kOmega = 55.0;  // rad/s: ~9 Hz natural frequency, 18 ms time constant
 enum Dof { kJaw, kFront, kHigh, kTipUp, kTipFront, kRound, kLowerLip, kUpperLip, kTwist };
 }  // namespace

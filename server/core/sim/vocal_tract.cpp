@@ -1,4 +1,5 @@
 #include "server/core/sim/vocal_tract.hpp"
+#include "protocol/math_constants.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +7,6 @@
 namespace emalive::core {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kRadPerDeg = kPi / 180.0;
 
 Eigen::Matrix3d rotY_deg(double a) { return Eigen::AngleAxisd(a * kRadPerDeg, Eigen::Vector3d::UnitY()).toRotationMatrix(); }

@@ -53,6 +53,9 @@ void ChannelTracker::reset() {
   ambiguity_left_ = 0;
   since_check_ = 0;
   typical_rms_ = -1;
+  cold_failures_ = 0;
+  cold_interval_ = 0;
+  cold_wait_ = 0;
 }
 
 double ChannelTracker::rmsThreshold() const {
@@ -113,6 +116,10 @@ void ChannelTracker::noteMiss() {
 
 SolveSummary ChannelTracker::solve(const Vec6& amplitudes) {
   ++sample_;
+  // The backoff counts samples, with input or not: the bound on finding a returning coil is in
+  // samples since it returned.
+  const bool skip_search = !tracking_ && cold_wait_ > 0;
+  if (skip_search) --cold_wait_;
   SolveSummary out;
   out.input_issue = checkInput(amplitudes);
   if (out.input_issue != InputIssue::None) {
@@ -123,7 +130,7 @@ SolveSummary ChannelTracker::solve(const Vec6& amplitudes) {
     noteMiss();
     return out;
   }
-  if (!tracking_) return crossCheck(amplitudes, nullptr, 0);
+  if (!tracking_) return coldStart(amplitudes, skip_search);
   const LocalSolution warm = local_.solve(amplitudes, cf_, prediction());
   const bool periodic = options_.periodic_check_interval > 0 && ++since_check_ >= options_.periodic_check_interval;
   const double sigma = positionSigma_mm(warm);
@@ -139,6 +146,25 @@ SolveSummary ChannelTracker::solve(const Vec6& amplitudes) {
     return out;
   }
   return crossCheck(amplitudes, &warm, warm.iterations);
+}
+
+SolveSummary ChannelTracker::coldStart(const Vec6& a, bool skip_search) {
+  if (skip_search) {
+    SolveSummary out;
+    out.status = SolveStatus::Failed;
+    out.pose = nanPose();
+    out.rms = kNaN;
+    out.position_sigma_mm = kNaN;
+    return out;
+  }
+  SolveSummary out = crossCheck(a, nullptr, 0);
+  if (out.status != SolveStatus::Failed) {
+    cold_failures_ = cold_interval_ = cold_wait_ = 0;
+  } else if (options_.search_backoff_after > 0 && ++cold_failures_ >= options_.search_backoff_after) {
+    cold_interval_ = std::min(options_.search_backoff_max_interval, cold_interval_ == 0 ? 2 : 2 * cold_interval_);
+    cold_wait_ = cold_interval_ - 1;
+  }
+  return out;
 }
 
 SolveSummary ChannelTracker::crossCheck(const Vec6& a, const LocalSolution* warm, int iterations_so_far) {

@@ -15,7 +15,9 @@
 //     poorly determined position -> Uncertain; else
 //     Converged (the warm solution passed after all) or Recovered.
 //  4. No track (start, or max_gap_samples without a good pose): cold start by the global search;
-//     a track starts only from rms <= rms_start.
+//     a track starts only from rms <= rms_start. A channel whose cold starts keep failing backs
+//     off: the search runs every 2nd, 4th, ... up to every search_backoff_max_interval-th
+//     sample, the samples between fail without a search.
 // Failed and MissingInput samples carry no pose. The output depends only on this channel's
 // samples, so channels can be solved on any threads in any order with identical results.
 #include <vector>
@@ -47,6 +49,9 @@ class ChannelTracker {
   bool plausibleMove(const SensorPose& pose) const;
   bool inVolume(const SensorPose& pose) const;
   SolveSummary crossCheck(const Vec6& a, const LocalSolution* warm, int iterations_so_far);
+  // No track: the global search (crossCheck without a warm solution), or a failed sample without
+  // one while backing off.
+  SolveSummary coldStart(const Vec6& a, bool skip_search);
   void accept(const SensorPose& pose, double rms, bool continuous);
   double rmsThreshold() const;
   double positionSigma_mm(const LocalSolution& s) const;
@@ -66,6 +71,11 @@ class ChannelTracker {
   int ambiguity_left_ = 0;
   long since_check_ = 0;
   double typical_rms_ = -1;  // running rms level of accepted poses; < 0 before the first
+  // Search backoff without a track: failed cold starts in a row, the current interval between
+  // searches (0: none yet) and the samples still to skip.
+  int cold_failures_ = 0;
+  int cold_interval_ = 0;
+  int cold_wait_ = 0;
 };
 
 }  // namespace emalive::core

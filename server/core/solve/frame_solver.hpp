@@ -7,11 +7,12 @@
 #include <memory>
 #include <vector>
 
+#include "protocol/ag500_constants.hpp"
 #include "server/core/solve/channel_tracker.hpp"
 
 namespace emalive::core {
 
-constexpr int kAg500Channels = 12;
+using protocol::kAg500Channels;
 
 class FrameSolver {
  public:

@@ -1,4 +1,4 @@
-# Head correction, bite plate and palate trace (helper-owned files head_*, biteplate_*, palate_*).
+# Head correction, bite plate and palate trace (files head_*, biteplate_*, palate_*).
 include_guard(GLOBAL)
 target_sources(emalive_core PRIVATE
   solve/head_kabsch.cpp

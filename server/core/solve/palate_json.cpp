@@ -2,6 +2,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
+
+#include "protocol/frame.hpp"
 #include "server/core/sim/sensor_layout_json.hpp"
 
 namespace emalive::core {
@@ -53,7 +56,13 @@ PalateFile palateFromJson(const std::string& text, const std::string& source) {
   PalateFile f;
   if (auto it = root.find("head_frame"); it != root.end() && it->is_string()) f.head_frame = it->get<std::string>();
   if (auto it = root.find("source"); it != root.end() && it->is_string()) f.source = it->get<std::string>();
-  f.sensor = static_cast<int>(number(root, source, "sensor", 0));
+  // The traced coil's channel: checked before the conversion to int (a fuzzed 1.4e12 was
+  // undefined behaviour there).
+  const double sensor = number(root, source, "sensor", 0);
+  if (!(sensor >= 0 && sensor < protocol::kMaxSensors) || sensor != std::floor(sensor))
+    throw LayoutError(source, "sensor", "a channel index 0.." + std::to_string(protocol::kMaxSensors - 1),
+                      shown(root["sensor"]));
+  f.sensor = static_cast<int>(sensor);
   f.options.bin_mm = number(root, source, "bin_mm", f.options.bin_mm);
   f.options.smooth_mm = number(root, source, "smooth_mm", f.options.smooth_mm);
   f.options.spacing_mm = number(root, source, "spacing_mm", f.options.spacing_mm);

@@ -33,6 +33,8 @@ std::string SolverOptions::validate() const {
   if (ambiguity_window < 0) return "ambiguity_window must be >= 0";
   if (max_gap_samples < 0) return "max_gap_samples must be >= 0";
   if (periodic_check_interval < 0) return "periodic_check_interval must be >= 0";
+  if (search_backoff_after < 0) return "search_backoff_after must be >= 0";
+  if (search_backoff_max_interval < 1) return "search_backoff_max_interval must be >= 1";
   if (!nonNegative(dead_amplitude)) return "dead_amplitude must be >= 0";
   if (!positive(saturation_amplitude) || saturation_amplitude <= dead_amplitude)
     return "saturation_amplitude must be > dead_amplitude";

@@ -51,6 +51,15 @@ struct SolverOptions {
   int max_gap_samples = 10;
   // Cross-check every n-th tracked sample with the global search anyway (0 = never).
   int periodic_check_interval = 0;
+  // A channel that keeps failing without a track (unplugged coil, noise, garbage) backs off its
+  // global searches: after search_backoff_after failed cold starts in a row the search runs only
+  // every n-th sample, n doubling from 2 up to search_backoff_max_interval; the samples between
+  // are failed without a search. A coil that returns is searched for again within
+  // search_backoff_max_interval samples (0.32 s at 200 Hz). 0 = never back off. The first 50
+  // failures (0.25 s at 200 Hz) are all searched: a coil that only settles at the start of a
+  // sweep (the real demo trial's channel 1 fails its first 7 samples) loses no sample.
+  int search_backoff_after = 50;
+  int search_backoff_max_interval = 64;
 
   // Precision: the position standard deviation sigma_noise * sqrt(trace (J^T J)^-1_pos) at the
   // solution (sigma_noise = noise_digits / 2500). Above max_position_sigma_mm the pose is

@@ -48,16 +48,33 @@ json expectedHello(const p::SessionInfo& s) {
                         : json(nullptr)},
           {"streams", streams},
           {"tokenRequired", s.control_token_required},
+          {"commandsEnabled", s.commands_enabled},
           {"replay", s.replay ? json{{"duration_s", s.replay->duration_s}, {"seekable", s.replay->seekable}} : json(nullptr)}};
 }
 
 p::StatusInfo status(bool replay) {
   p::StatusInfo s;
   s.t_sent_s = 1765640000.123;
-  s.source = {replay ? "streaming" : "stalled", replay ? "" : "no frame for 1.5 s", replay ? "replay" : "serial",
-              12000, 3, 1, 2, replay ? 0u : 4u};
+  s.source.state = replay ? "streaming" : "stalled";
+  s.source.reason = replay ? "" : "no frame for 1.5 s";
+  s.source.kind = replay ? "replay" : "serial";
+  s.source.frames = 12000;
+  s.source.gaps = 3;
+  s.source.crc_errors = 1;
+  s.source.resyncs = 2;
+  s.source.reconnects = replay ? 0u : 4u;
+  s.source.device.model = replay ? "replay" : "AG500 (device link over serial)";
+  s.source.device.frames = "amplitudes";
+  s.source.device.sensors = 12;
+  s.source.device.transmitters = 6;
+  s.source.device.nominal_rate_hz = 200;
+  s.source.device.measured_rate_hz = 200.01;
   s.pipeline = {11990, 10, 7};
-  s.latency = {0.21, 0.48, 0.05, 0.2};
+  s.latency.processing_p50_ms = 0.21;
+  s.latency.processing_p99_ms = 0.48;
+  s.latency.send_p50_ms = 0.05;
+  s.latency.send_p99_ms = 0.2;
+  s.latency.stages = {{"solve", 0.15, 0.3, 11990}, {"head", 0.01, 0.02, 11990}, {"rig", 0.05, 0.12, 11990}};
   if (replay) {
     s.recording = {true, "/data/session1", "0002.amp", 11000};
     s.replay = p::ReplayStatusInfo{true, 0.5, 12.5, 61.25};

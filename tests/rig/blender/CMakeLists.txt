@@ -4,7 +4,7 @@
 add_executable(export_rig_case export_rig_case.cpp)
 target_link_libraries(export_rig_case PRIVATE emalive_core nlohmann_json::nlohmann_json)
 emalive_add_test(blender_cross_check_test SOURCES blender_cross_check_test.cpp
-  LIBS nlohmann_json::nlohmann_json)
+  LIBS nlohmann_json::nlohmann_json LABELS numeric)
 target_compile_definitions(blender_cross_check_test PRIVATE
   EMALIVE_EXPORT_RIG_CASE="$<TARGET_FILE:export_rig_case>"
   EMALIVE_CROSS_CHECK_PY="${CMAKE_CURRENT_SOURCE_DIR}/cross_check.py")

@@ -36,6 +36,8 @@ export function checkHello(msg) {
     rig: msg.rig ?? null,
     streams: Array.isArray(msg.streams) ? msg.streams : ['coils', 'status'],
     tokenRequired: Boolean(msg.control && msg.control.token_required),
+    // false: the server takes no commands (a viewer token without a control token).
+    commandsEnabled: !(msg.control && msg.control.enabled === false),
     replay: msg.replay ?? null,
     coordinates: typeof msg.coordinates === 'string' ? msg.coordinates : 'head',
   };

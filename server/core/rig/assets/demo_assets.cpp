@@ -3,6 +3,7 @@
 #include "server/core/rig/arc_length_polyline.hpp"
 #include "server/core/rig/assets/mesh_builder.hpp"
 #include "server/core/rig/nurbs_curve.hpp"
+#include "protocol/math_constants.hpp"
 
 #include <Eigen/Geometry>
 
@@ -17,7 +18,6 @@ using Eigen::Vector3d;
 using Eigen::Vector3f;
 using Ring = std::vector<Vector3f>;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDorsumOffsetMm = 5.0;  // the rig curve runs this far under the dorsum
 constexpr double kTipCapMm = 6.0;        // the rounded tip reaches this far past the curve end
 

@@ -96,38 +96,17 @@ class Parser {
   const std::string& file_;
 };
 
-}  // namespace
-
-RigFile parseRigFile(std::string_view text, const std::string& file) {
-  Json root;
-  try {
-    root = Json::parse(text.begin(), text.end());
-  } catch (const Json::parse_error& e) {
-    throw FormatError::atOffset(file, e.byte > 0 ? e.byte - 1 : 0, "valid JSON", e.what());
-  } catch (const Json::exception& e) {  // out_of_range: a number too large for a double
-    throw FormatError::inFile(file, "valid JSON", e.what());
-  }
-  const Parser p(file);
-  p.object(root, "(top level)");
-  p.onlyKeys(root, "", {"format", "version", "units", "comment", "meshes", "curve", "hooks",
-                        "chain", "envelope", "skinning", "jaw", "collision", "pins", "lateral",
-                        "bind_pose"});
-  if (p.string(p.required(root, "", "format"), "format") != "emalive-rig")
-    p.fail("format", "\"emalive-rig\"", &root["format"]);
-  if (p.integer(p.required(root, "", "version"), "version", 1, 1000) != 1)
-    p.fail("version", "1", &root["version"]);
-  if (const Json* u = p.optional(root, "units"); u && p.string(*u, "units") != "mm")
-    p.fail("units", "\"mm\"", u);
-
-  RigFile out;
-  RigDescription& d = out.rig;
-
+// "meshes": the tongue (required), maxilla and mandible file names.
+void parseMeshes(const Parser& p, const Json& root, RigFile& out) {
   const Json& meshes = p.object(p.required(root, "", "meshes"), "meshes");
   p.onlyKeys(meshes, "meshes", {"tongue", "maxilla", "mandible"});
   out.tongue_mesh = p.string(p.required(meshes, "meshes", "tongue"), "meshes.tongue");
   if (const Json* j = p.optional(meshes, "maxilla")) out.maxilla_mesh = p.string(*j, "meshes.maxilla");
   if (const Json* j = p.optional(meshes, "mandible")) out.mandible_mesh = p.string(*j, "meshes.mandible");
+}
 
+// "curve": the NURBS control polygon (docs/rig-file.md).
+void parseCurve(const Parser& p, const Json& root, RigDescription& d) {
   const Json& curve = p.object(p.required(root, "", "curve"), "curve");
   p.onlyKeys(curve, "curve", {"order", "resolution", "points", "jaw_carried"});
   d.curve.order = p.integer(p.required(curve, "curve", "order"), "curve.order", 2, 8);
@@ -149,7 +128,10 @@ RigFile parseRigFile(std::string_view text, const std::string& file) {
   if (!any_weight) d.curve.weights.clear();
   if (const Json* j = p.optional(curve, "jaw_carried"))
     d.curve.jaw_carried = p.indices(*j, "curve.jaw_carried");
+}
 
+// "hooks": which coil pulls which control points, and how strongly.
+void parseHooks(const Parser& p, const Json& root, RigDescription& d) {
   const Json& hooks = p.required(root, "", "hooks");
   if (!hooks.is_array()) p.fail("hooks", "an array of hooks", &hooks);
   for (std::size_t i = 0; i < hooks.size(); ++i) {
@@ -170,7 +152,10 @@ RigFile parseRigFile(std::string_view text, const std::string& file) {
     if (const Json* j = p.optional(h, "radius_mm")) hd.radius_mm = p.number(*j, at + ".radius_mm");
     d.hooks.push_back(hd);
   }
+}
 
+// "chain": the spline IK bone chain.
+void parseChain(const Parser& p, const Json& root, RigDescription& d) {
   if (const Json* cj = p.optional(root, "chain")) {
     const Json& c = p.object(*cj, "chain");
     p.onlyKeys(c, "chain", {"bones", "stretch", "xz_scale", "bulge", "even_divisions", "joints"});
@@ -195,7 +180,10 @@ RigFile parseRigFile(std::string_view text, const std::string& file) {
       d.chain.curve_parameter_joints = joints == "curve_parameter";
     }
   }
+}
 
+// "envelope": the bones' envelopes (skin weights), with per-bone overrides.
+void parseEnvelope(const Parser& p, const Json& root, RigDescription& d) {
   if (const Json* ej = p.optional(root, "envelope")) {
     const Json& e = p.object(*ej, "envelope");
     p.onlyKeys(e, "envelope",
@@ -224,14 +212,20 @@ RigFile parseRigFile(std::string_view text, const std::string& file) {
       }
     }
   }
+}
 
+// "skinning": linear or dual quaternion.
+void parseSkinning(const Parser& p, const Json& root, RigDescription& d) {
   if (const Json* j = p.optional(root, "skinning")) {
     const std::string s = p.string(*j, "skinning");
     if (s == "linear") d.skinning = SkinningMethod::Linear;
     else if (s == "dual_quaternion") d.skinning = SkinningMethod::DualQuaternion;
     else p.fail("skinning", "linear or dual_quaternion", j);
   }
+}
 
+// "jaw": the jaw coil and its hinge (null: no jaw).
+void parseJaw(const Parser& p, const Json& root, RigDescription& d) {
   if (const Json* jj = p.optional(root, "jaw")) {
     if (jj->is_null()) {
       d.jaw.sensor.clear();
@@ -251,6 +245,10 @@ RigFile parseRigFile(std::string_view text, const std::string& file) {
       if (const Json* j = p.optional(jaw, "min_arc_deg")) d.jaw.min_arc_deg = p.number(*j, "jaw.min_arc_deg");
     }
   }
+}
+
+// "collision": the soft collision pass against the rigid meshes the file names.
+void parseCollision(const Parser& p, const Json& root, const RigFile& out, RigDescription& d) {
   if (const Json* cj = p.optional(root, "collision")) {
     const Json& c = p.object(*cj, "collision");
     p.onlyKeys(c, "collision", {"enabled", "meshes", "margin_mm", "falloff_mm", "rings",
@@ -289,6 +287,10 @@ RigFile parseRigFile(std::string_view text, const std::string& file) {
     if (const Json* j = p.optional(c, "keep_rest_contact"))
       cd.keep_rest_contact = p.boolean(*j, "collision.keep_rest_contact");
   }
+}
+
+// "pins": coils pinned to the tongue surface.
+void parsePins(const Parser& p, const Json& root, RigDescription& d) {
   if (const Json* pj = p.optional(root, "pins"); pj && !pj->is_null()) {
     const Json& pins = p.object(*pj, "pins");
     p.onlyKeys(pins, "pins", {"enabled", "radius_mm", "snap_mm", "sensors"});
@@ -303,17 +305,20 @@ RigFile parseRigFile(std::string_view text, const std::string& file) {
         pd.sensors.push_back(p.string((*j)[i], "pins.sensors[" + std::to_string(i) + "]"));
     }
   }
+}
+
+// "lateral" and "bind_pose".
+void parseLateralAndBindPose(const Parser& p, const Json& root, RigDescription& d) {
   if (const Json* j = p.optional(root, "lateral")) d.lateral = p.vec3(*j, "lateral");
   if (const Json* bj = p.optional(root, "bind_pose")) {
     const Json& b = p.object(*bj, "bind_pose");
     for (auto it = b.begin(); it != b.end(); ++it)
       d.bind_pose_mm.push_back({it.key(), p.vec3(it.value(), "bind_pose." + it.key())});
   }
+}
 
-  if (std::string m = d.validate(); !m.empty()) {
-    throw FormatError::inFile(file, m, "");
-  }
-  // Every sensor the rig reads needs a bind position when a bind pose is given.
+// Every sensor the rig reads needs a bind position when a bind pose is given.
+void checkBindPose(const Parser& p, const RigDescription& d) {
   if (!d.bind_pose_mm.empty()) {
     auto has = [&](const std::string& s) {
       for (const auto& [k, v] : d.bind_pose_mm)
@@ -325,6 +330,46 @@ RigFile parseRigFile(std::string_view text, const std::string& file) {
     if (!d.jaw.sensor.empty() && !has(d.jaw.sensor))
       p.fail("bind_pose." + d.jaw.sensor, "the bind position of the jaw coil", nullptr);
   }
+}
+
+}  // namespace
+
+RigFile parseRigFile(std::string_view text, const std::string& file) {
+  Json root;
+  try {
+    root = Json::parse(text.begin(), text.end());
+  } catch (const Json::parse_error& e) {
+    throw FormatError::atOffset(file, e.byte > 0 ? e.byte - 1 : 0, "valid JSON", e.what());
+  } catch (const Json::exception& e) {  // out_of_range: a number too large for a double
+    throw FormatError::inFile(file, "valid JSON", e.what());
+  }
+  const Parser p(file);
+  p.object(root, "(top level)");
+  p.onlyKeys(root, "", {"format", "version", "units", "comment", "meshes", "curve", "hooks",
+                        "chain", "envelope", "skinning", "jaw", "collision", "pins", "lateral",
+                        "bind_pose"});
+  if (p.string(p.required(root, "", "format"), "format") != "emalive-rig")
+    p.fail("format", "\"emalive-rig\"", &root["format"]);
+  if (p.integer(p.required(root, "", "version"), "version", 1, 1000) != 1)
+    p.fail("version", "1", &root["version"]);
+  if (const Json* u = p.optional(root, "units"); u && p.string(*u, "units") != "mm")
+    p.fail("units", "\"mm\"", u);
+
+  RigFile out;
+  RigDescription& d = out.rig;
+
+  parseMeshes(p, root, out);
+  parseCurve(p, root, d);
+  parseHooks(p, root, d);
+  parseChain(p, root, d);
+  parseEnvelope(p, root, d);
+  parseSkinning(p, root, d);
+  parseJaw(p, root, d);
+  parseCollision(p, root, out, d);
+  parsePins(p, root, d);
+  parseLateralAndBindPose(p, root, d);
+  if (std::string m = d.validate(); !m.empty()) throw FormatError::inFile(file, m, "");
+  checkBindPose(p, d);
   return out;
 }
 

@@ -1,0 +1,4 @@
+target_sources(emalive_drivers PRIVATE
+  ${CMAKE_CURRENT_LIST_DIR}/rtc3d_source.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/rtc3d_fake_device.cpp
+)
