@@ -185,6 +185,9 @@ bash scripts/reliability_table.sh
 echo "== times"
 printf '%s\n' "${times[@]}"
 if [ ${#failed[@]} -gt 0 ]; then
+  # The failed checks' figures last, where a truncated CI log still shows them.
+  echo "== failed checks (build/reliability/*.tsv)"
+  cat build/reliability/*.tsv 2>/dev/null | awk -F'\t' '$3 == "no" { print $1 ": " $4 }' | cut -c1-600 || true
   echo "FAILED: ${failed[*]}"
   exit 1
 fi

@@ -22,16 +22,22 @@ Checks (exit 1 if any fails):
   recording: frames in the .amp == frames the fake device sent == last_seq - first_seq + 1, no
              gaps, no frames dropped by the recorder, sidecar complete;
   rss:       final VmRSS < 1.05 x baseline (both taken quiet, so open connections do not count);
-  fds:       final open fds == baseline;
-  latency:   the server latency's p99 in the last quarter of the main phase <= max(2 x the
-             first quarter's, first + 2 ms), each quarter's p99 taken as the median of the p99s
-             of its four sub-windows. Why: on a shared 2-core machine the p99 of ~10^4 samples is
-             set by scheduler preemptions of a few ms that come and go with other load (one burst
-             of them once doubled a quarter's raw p99, 2.5 -> 6.0 ms, and the same code gave
-             2.2 -> 1.3 ms on the rerun); what a soak must catch (a queue that grows, work that
-             grows with uptime or with the number of clients seen) raises every sub-window's
-             p99, and by far more. The raw quarter p99s are printed too.
-             The end-to-end p99 (includes the Python client) is printed, not checked.
+  fds:       final open fds == baseline, each the fds that stay open over ten looks 0.1 s apart
+             (the recorder rewrites its sidecar every second; a moment's fd is no leak, and a
+             single look once counted one: 14 14 15 14 15);
+  work:      the server's CPU time per frame, measured quiet (only the steady client connected,
+             over a 4 s window) after the warm-up and after each round: the last <= max(2 x
+             the first, first + 50 us). That is what a soak must catch (a queue that grows,
+             work that grows with uptime or with the number of clients seen) measured as work
+             rather than as wall-clock time: the sum of the threads' run time (schedstat, ns)
+             does not count the time the scheduler gives to other processes, which on a shared
+             2-core machine sets a latency p99 (one burst of preemptions doubled a quarter's
+             p99, 2.5 -> 6.0 ms; the same code gave 2.2 -> 1.3 ms on the rerun). Run time still
+             depends on the caches other processes share: with a compile beside the soak the
+             quiet samples went 659 532 406 375 397 us/frame; alone they stay within ~10 %.
+  The server latency (t_sent - t_received, both server clocks) and the end-to-end latency
+  (includes the Python client): p99 of the first and last quarter of the main phase, each as
+  the median of four sub-windows' p99 and raw, are printed as figures, not checked.
 """
 import argparse
 import json
@@ -51,8 +57,47 @@ def rss_kb(pid):
     return int(m.group(1))
 
 
-def fd_count(pid):
-    return len(os.listdir("/proc/%d/fd" % pid))
+def fd_targets(pid):
+    """What the process's open fds point to (sockets, files, pipes), sorted."""
+    out = []
+    for fd in os.listdir("/proc/%d/fd" % pid):
+        try:
+            out.append(os.readlink("/proc/%d/fd/%s" % (pid, fd)))
+        except FileNotFoundError:
+            pass  # closed meanwhile
+    return sorted(out)
+
+
+def persistent_fds(pid, samples=10, interval_s=0.1):
+    """The open fds that stay open: the fewest over `samples` looks `interval_s` apart. A leak
+    stays; what is open for a moment does not count (the recorder rewrites its sidecar every
+    sync interval, an HTTP /metrics request of ours may not be closed yet)."""
+    best = None
+    for _ in range(samples):
+        t = fd_targets(pid)
+        if best is None or len(t) < len(best):
+            best = t
+        time.sleep(interval_s)
+    return best
+
+
+def cpu_ns(pid):
+    """The run time of all of the process's threads so far (ns; /proc/PID/task/*/schedstat)."""
+    total = 0
+    for tid in os.listdir("/proc/%d/task" % pid):
+        try:
+            total += int(open("/proc/%d/task/%s/schedstat" % (pid, tid)).read().split()[0])
+        except (FileNotFoundError, ProcessLookupError):
+            pass  # a thread that ended meanwhile
+    return total
+
+
+def quiet_cpu_per_frame_us(pid, port, seconds=4.0):
+    """CPU time per processed frame over `seconds` (microseconds)."""
+    f0, c0 = metrics(port)["emalive_frames_processed_total"], cpu_ns(pid)
+    time.sleep(seconds)
+    f1, c1 = metrics(port)["emalive_frames_processed_total"], cpu_ns(pid)
+    return (c1 - c0) / 1e3 / max(1.0, f1 - f0)
 
 
 def metrics(port):
@@ -164,7 +209,9 @@ def main():
         s1 = swarm(warm_s, args.seed)
         if not wait_quiet(port, 1):
             raise SystemExit("soak: clients still open after the warm-up swarm left")
-        rss0, fd0, t_main0 = rss_kb(srv.pid), fd_count(srv.pid), time.time()
+        cpu_series = [quiet_cpu_per_frame_us(srv.pid, port)]
+        fds0 = persistent_fds(srv.pid)
+        rss0, fd0, t_main0 = rss_kb(srv.pid), len(fds0), time.time()
         # The main phase in four rounds, sampled quiet after each: the series shows whether
         # memory levels off (allocator caches) or keeps growing (a leak).
         s2, rss_series, fd_series, quiet = {}, [rss0], [fd0], True
@@ -172,8 +219,10 @@ def main():
             for k, v in swarm(main_s / 4, args.seed + 1 + r).items():
                 s2[k] = s2.get(k, 0) + v if k != "error_kinds" else s2.get(k, []) + v
             quiet = wait_quiet(port, 1) and quiet
+            cpu_series.append(quiet_cpu_per_frame_us(srv.pid, port))
             rss_series.append(rss_kb(srv.pid))
-            fd_series.append(fd_count(srv.pid))
+            fds1 = persistent_fds(srv.pid)
+            fd_series.append(len(fds1))
         t_main1 = time.time()
         rss1, fd1 = rss_series[-1], fd_series[-1]
         m = metrics(port)
@@ -215,8 +264,8 @@ def main():
     rss_growth = (rss1 - rss0) / rss0
     rss_ok = rss_growth < 0.05
     fd_ok = quiet and fd1 == fd0
-    lat_limit = max(2 * med_first, med_first + 2.0)
-    lat_ok = len(first) > 100 and len(last) > 100 and med_last <= lat_limit
+    cpu_limit = max(2.0 * cpu_series[0], cpu_series[0] + 50.0)
+    cpu_ok = quiet and len(first) > 100 and len(last) > 100 and cpu_series[-1] <= cpu_limit
     swarm_tot = {k: s1.get(k, 0) + s2.get(k, 0) for k in s2 if k != "error_kinds"}
     swarm_tot["error_kinds"] = s1.get("error_kinds", []) + s2.get("error_kinds", [])
 
@@ -225,11 +274,15 @@ def main():
                   side["recorder"]["dropped_frames"], srv_rc))
     fig_rss = "VmRSS %.1f MB after warm-up, %.1f MB at end (%+.2f %%); quiet samples %s MB" % (
         rss0 / 1024, rss1 / 1024, 100 * rss_growth, " ".join("%.1f" % (x / 1024) for x in rss_series))
-    fig_fd = "open fds %d after warm-up, %d at end%s; quiet samples %s" % (
-        fd0, fd1, "" if quiet else " (server not quiet)", " ".join(str(x) for x in fd_series))
-    fig_lat = ("server p99 (median of 4 sub-windows) %.2f ms first quarter, %.2f ms last quarter (limit %.2f); "
+    fd_new = sorted(set(fds1) - set(fds0))
+    fig_fd = "open fds %d after warm-up, %d at end%s; quiet samples %s%s" % (
+        fd0, fd1, "" if quiet else " (server not quiet)", " ".join(str(x) for x in fd_series),
+        "; new at end: " + " ".join(fd_new) if fd_new else "")
+    fig_cpu = ("server CPU %.0f us/frame after warm-up, %.0f us/frame at end (limit %.0f); quiet samples %s us/frame"
+               % (cpu_series[0], cpu_series[-1], cpu_limit, " ".join("%.0f" % x for x in cpu_series)))
+    fig_lat = ("server p99 (median of 4 sub-windows) %.2f ms first quarter, %.2f ms last quarter; "
                "raw quarter p99 %.2f / %.2f ms; e2e p99 %.2f / %.2f ms; %d frames, %d skipped"
-               % (med_first, med_last, lat_limit, p99_srv_first, p99_srv_last, p99_e2e_first, p99_e2e_last, len(rows),
+               % (med_first, med_last, p99_srv_first, p99_srv_last, p99_e2e_first, p99_e2e_last, len(rows),
                   steady_skipped))
     fig_swarm = ("%d connections, %d subscribes, %d stalls, %d closed by server (4000: %d), %d clean leaves, %d aborts, %d errors; "
                  "hub: %d slow closes, %d skipped frames, %d hub drops, %d queue drops"
@@ -240,7 +293,7 @@ def main():
     checks = [("soak: recording complete", rec_ok, fig_rec),
               ("soak: RSS growth < 5 % after warm-up", rss_ok, fig_rss),
               ("soak: no fd leak", fd_ok, fig_fd),
-              ("soak: latency p99 unchanged", lat_ok, fig_lat)]
+              ("soak: CPU per frame unchanged", cpu_ok, fig_cpu)]
     what = "serve on fake-device over socat PTY, recorder on, %.0f s (%.0f s warm-up), swarm of %d" % (
         args.seconds, warm_s, args.swarm)
     print("soak: swarm: " + fig_swarm)
@@ -248,12 +301,14 @@ def main():
         print("soak: swarm errors: %s" % swarm_tot["error_kinds"][:5])
     for name, ok, fig in checks:
         print("%-42s %s  %s" % (name, "held" if ok else "FAILED", fig))
+    print("%-42s %s  %s" % ("soak: latency (figure)", "     ", fig_lat))
     if args.tsv:
         os.makedirs(os.path.dirname(os.path.abspath(args.tsv)), exist_ok=True)
         with open(args.tsv, "w") as f:
             for name, ok, fig in checks:
                 f.write("%s\t%s\t%s\t%s\n" % (name, what, "yes" if ok else "no", fig))
             f.write("soak: client swarm\t%s\t%s\t%s\n" % (what, "yes" if swarm_tot["errors"] == 0 else "no", fig_swarm))
+            f.write("soak: latency (figure, not checked)\t%s\t-\t%s\n" % (what, fig_lat))
     if not all(ok for _, ok, _ in checks) or swarm_tot["errors"]:
         print("soak: FAILED (work folder %s)" % work)
         return 1
