@@ -29,16 +29,16 @@ server::DaemonConfig buildConfig(const ServeArgs& a) {
   if (!a.source.empty()) c.source = a.source;
   if (!a.layout.empty()) c.layout = a.layout;
   if (a.rig_given) c.rig = a.rig == "none" ? "" : a.rig;
-  if (!a.bind.empty()) c.bind = a.bind;
-  if (a.port >= 0) c.port = static_cast<std::uint16_t>(a.port);
-  if (!a.web_root.empty()) c.web_root = a.web_root;
+  if (!a.bind.empty()) c.http.bind = a.bind;
+  if (a.port >= 0) c.http.port = static_cast<std::uint16_t>(a.port);
+  if (!a.web_root.empty()) c.http.web_root = a.web_root;
   if (!a.record.empty()) {
-    c.recording_dir = a.record;
-    c.recording_start = true;
+    c.recording.dir = a.record;
+    c.recording.start = true;
   }
-  server::validateDaemonConfig(c, a.config.empty() ? "command line" : a.config + " + command line");
-  if (!server::isLoopbackAddress(c.bind) && c.viewer_token.empty())
-    throw UsageError("binding " + c.bind + " (not loopback) needs an access token: set security.viewer_token "
+  c.validate(a.config.empty() ? "command line" : a.config + " + command line");
+  if (!server::isLoopbackAddress(c.http.bind) && c.security.viewer_token.empty())
+    throw UsageError("binding " + c.http.bind + " (not loopback) needs an access token: set security.viewer_token "
                      "(and security.control_token for commands) in the --config file, or bind 127.0.0.1");
   return c;
 }
@@ -57,13 +57,13 @@ void runServe(const ServeArgs& args) {
 
   server::Daemon daemon(config);
   daemon.start();
-  std::string host = config.bind;
+  std::string host = config.http.bind;
   if (host.find(':') != std::string::npos) host = "[" + host + "]";
   std::printf("emalive serve: source %s, layout %s, %s coordinates\nemalive serve: listening on http://%s:%u/\n",
-              config.source.c_str(), config.layout.c_str(), config.coordinates.c_str(), host.c_str(),
+              config.source.c_str(), config.layout.c_str(), server::toString(config.pipeline.coordinates), host.c_str(),
               unsigned(daemon.port()));
-  if (daemon.config().recording_start) std::printf("emalive serve: recording into %s\n", config.recording_dir.c_str());
-  if (!config.viewer_token.empty() && config.control_token.empty())
+  if (daemon.config().recording.start) std::printf("emalive serve: recording into %s\n", config.recording.dir.c_str());
+  if (config.security.commandsDisabled())
     std::printf("emalive serve: commands (pause, seek, speed, record_start, ...) are disabled: "
                 "security.viewer_token is set without security.control_token\n");
   std::fflush(stdout);

@@ -49,23 +49,15 @@ std::string bvhSafe(const std::string& name, std::size_t index) {
 
 HubOptions hubOptions(const DaemonConfig& c, double rate_hz) {
   HubOptions o;
-  o.bind_address = c.bind == "localhost" ? "127.0.0.1" : c.bind;
-  o.port = c.port;
-  o.viewer_token = c.viewer_token;
-  o.control_token = c.control_token;
-  o.allowed_origins = c.allowed_origins;
+  o.bind_address = c.http.bind == "localhost" ? "127.0.0.1" : c.http.bind;
+  o.port = c.http.port;
+  o.allowed_origins = c.http.allowed_origins;
   o.static_root = resolveWebRoot(c);
-  o.max_message_bytes = c.max_message_bytes;
-  o.message_rate_hz = c.messages_per_s;
-  o.message_burst = c.message_burst;
-  o.client_buffer_bytes = c.client_buffer_bytes;
-  o.slow_close_s = c.slow_client_close_s;
-  o.ping_interval_s = c.ping_interval_s;
-  o.pong_timeout_s = c.pong_timeout_s;
-  o.max_clients = c.max_clients;
+  o.tokens = c.security;
+  o.limits = c.limits;
   o.source_rate_hz = rate_hz;
-  o.mesh_keyframe_interval = c.mesh_keyframe_interval;
-  o.realtime_priority = c.realtime_priority;
+  o.mesh_keyframe_interval = c.stream.mesh_keyframe_interval;
+  o.realtime_priority = c.pipeline.realtime_priority;
   return o;
 }
 
@@ -82,10 +74,10 @@ CommandOutcome failure(protocol::ErrorCode code, std::string message) {
 Daemon::Daemon(DaemonConfig config, std::unique_ptr<FrameProcessor> processor)
     : config_(std::move(config)),
       layout_(loadSensorLayout(config_.layout)),
-      queue_(config_.queue_frames, OverflowPolicy::DropOldest) {
+      queue_(config_.pipeline.queue_frames, OverflowPolicy::DropOldest) {
   const drivers::SourceSpec spec = drivers::parseSourceUri(config_.source);
   source_ = openSimulatedOrDeviceSource(config_.source, &layout_, builtin_);
-  source_->setRealtimePriority(config_.realtime_priority);
+  source_->setRealtimePriority(config_.pipeline.realtime_priority);
   if (auto* r = std::get_if<drivers::ReplayOptions>(&spec)) speed_ = r->speed;
   if (auto* s = std::get_if<drivers::SynthOptions>(&spec)) speed_ = s->speed;
   replay_duration_s_ = source_->durationS();
@@ -97,14 +89,14 @@ Daemon::Daemon(DaemonConfig config, std::unique_ptr<FrameProcessor> processor)
     o.solver.sample_rate_hz = rateHz();
     // The solve stage is left out only when the source is known to deliver poses.
     o.solve = source_->frameKind() != protocol::FrameKind::Poses;
-    o.polarity = config_.polarity == "old" ? core::T6Polarity::Old : core::T6Polarity::New;
-    o.head_frame = config_.coordinates == "head";
-    if (!config_.head_frame.empty()) o.given_head_frame = core::headFrameFromJson(readFile(config_.head_frame, "pipeline.head_frame"), config_.head_frame);
-    if (!config_.palate.empty())
-      o.palate_contour_mm = core::palateFromJson(readFile(config_.palate, "pipeline.palate"), config_.palate).contour.points_mm;
+    o.polarity = config_.solver.polarity;
+    o.head_frame = config_.pipeline.coordinates == Coordinates::Head;
+    if (!config_.pipeline.head_frame.empty()) o.given_head_frame = core::headFrameFromJson(readFile(config_.pipeline.head_frame, "pipeline.head_frame"), config_.pipeline.head_frame);
+    if (!config_.pipeline.palate.empty())
+      o.palate_contour_mm = core::palateFromJson(readFile(config_.pipeline.palate, "pipeline.palate"), config_.pipeline.palate).contour.points_mm;
     o.rig = !config_.rig.empty();
     o.rig_file = config_.rig;
-    o.debug_delay_us = config_.debug_processing_delay_us;
+    o.debug_delay_us = config_.pipeline.debug_processing_delay_us;
     processor_ = std::make_unique<StagePipeline>(layout_, o);
   }
   auto names = std::make_shared<std::vector<std::string>>();
@@ -117,7 +109,7 @@ Daemon::Daemon(DaemonConfig config, std::unique_ptr<FrameProcessor> processor)
   bvh_layout_.rate_hz = rateHz();
   wall_minus_steady_s_ = wallS() - double(steadyNs()) * 1e-9;
   HubOptions hub_options = hubOptions(config_, rateHz());
-  commands_enabled_ = !commandsDisabled(hub_options);
+  commands_enabled_ = !hub_options.tokens.commandsDisabled();
   hub_ = std::make_unique<Hub>(std::move(hub_options), *this);
 }
 
@@ -144,7 +136,7 @@ void Daemon::start() {
   age_origin_ns_ = steadyNs();
   running_ = true;
   processing_ = std::thread([this] { processLoop(); });
-  if (config_.recording_start) {
+  if (config_.recording.start) {
     CommandOutcome r = startRecording("");
     if (!r.ok) {
       lifecycle_mutex_.unlock();
@@ -205,7 +197,7 @@ void Daemon::refreshSensorNames() {
 }
 
 void Daemon::processLoop() {
-  if (const std::string why = drivers::setCurrentThreadRealtime(config_.realtime_priority); !why.empty())
+  if (const std::string why = drivers::setCurrentThreadRealtime(config_.pipeline.realtime_priority); !why.empty())
     logging::logf(logging::Level::Warn, "serve: processing keeps normal scheduling (%s)", why.c_str());
   protocol::Frame frame;
   PipelineFrame processed;
@@ -305,13 +297,13 @@ nlohmann::json Daemon::session() {
     s.sensors.push_back({(*names)[c], known ? core::roleName(layout_.channels[c].role) : "other", int(c) + 1});
     if (known && core::isReferenceRole(layout_.channels[c].role)) s.reference_sensors.push_back((*names)[c]);
   }
-  s.control_token_required = !config_.control_token.empty();
+  s.control_token_required = !config_.security.control_token.empty();
   s.commands_enabled = commands_enabled_;
   if (replay_duration_s_) s.replay = protocol::ReplayInfo{*replay_duration_s_, true};
   s.rig = processor_->rigInfo();
   s.live_palate = processor_->livePalate();
   nlohmann::json hello = protocol::makeHello(s);
-  hello["coordinates"] = config_.coordinates;
+  hello["coordinates"] = toString(config_.pipeline.coordinates);
   hello["layout"] = layout_.name;
   const drivers::SourceDevice device = source_->device();
   hello["device"] = {{"model", device.model}, {"frames", device.frames}, {"sensors", device.sensors}};
@@ -438,7 +430,7 @@ HealthReply Daemon::health() {
   }
   in.clients = hub_->counters().clients.load();
   in.slow_client_closes = hub_->counters().slow_closes.load();
-  const HealthLimits limits{config_.health_max_frame_age_s, config_.health_max_solver_failure_rate};
+  const HealthLimits& limits = config_.health;
   const HealthReport report = evaluateHealth(in, limits);
   return {report.serving(), report.summary(), healthJson(report, in, limits)};
 }
@@ -500,7 +492,7 @@ CommandOutcome Daemon::command(const protocol::CommandRequest& cmd) {
 
 std::string Daemon::recordingRelative(const std::filesystem::path& path) const {
   std::error_code ec;
-  const std::filesystem::path rel = std::filesystem::relative(path, std::filesystem::absolute(config_.recording_dir, ec), ec);
+  const std::filesystem::path rel = std::filesystem::relative(path, std::filesystem::absolute(config_.recording.dir, ec), ec);
   return ec || rel.empty() ? path.filename().string() : rel.generic_string();
 }
 
@@ -512,7 +504,7 @@ CommandOutcome Daemon::startRecording(const std::string& sub_dir) {
     if (recorder_)
       return failure(protocol::ErrorCode::Unavailable, "record_start: already recording to " + recordingRelative(recorder_->dataPath()));
   }
-  fs::path dir = config_.recording_dir;
+  fs::path dir = config_.recording.dir;
   if (!sub_dir.empty()) {
     // A client may only choose a folder below the configured one.
     const fs::path rel(sub_dir);
@@ -528,7 +520,7 @@ CommandOutcome Daemon::startRecording(const std::string& sub_dir) {
   o.source = config_.source;
   o.rate_hz = rateHz();
   o.shape = Recorder::shapeOf(*source_);
-  o.sync_interval = std::chrono::milliseconds(config_.recording_sync_interval_ms);
+  o.sync_interval = std::chrono::milliseconds(config_.recording.sync_interval_ms);
   auto rec = std::make_shared<Recorder>(o);
   drivers::FrameSource* src = source_.get();
   rec->setCountersProvider([src] { return src->counters(); });

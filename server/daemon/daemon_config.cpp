@@ -5,9 +5,11 @@
 #include <cstdlib>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <sstream>
 
+#include "protocol/config_check.hpp"
 #include "protocol/format_error.hpp"
 #include "server/daemon/data_folders.hpp"
 #include "protocol/read_file.hpp"
@@ -47,19 +49,41 @@ class ObjectReader {
       out = v.get<bool>();
     });
   }
-  void number(const char* key, double& out, double lo, double hi) {
+  // The type only; ranges are each part's validate() (so flags get the same checks).
+  void number(const char* key, double& out) {
     seen(key, [&](const json& v) {
-      if (!v.is_number() || !(v.get<double>() >= lo && v.get<double>() <= hi))
-        fail(keyPath(key), "a number in [" + fmt(lo) + ", " + fmt(hi) + "]", v);
+      if (!v.is_number()) fail(keyPath(key), "a number", v);
       out = v.get<double>();
     });
   }
+  // An integer that fits Int; ranges as for number().
   template <typename Int>
-  void integer(const char* key, Int& out, std::int64_t lo, std::int64_t hi) {
+  void integer(const char* key, Int& out) {
     seen(key, [&](const json& v) {
-      if (!v.is_number_integer() || v.get<std::int64_t>() < lo || v.get<std::int64_t>() > hi)
-        fail(keyPath(key), "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", v);
-      out = static_cast<Int>(v.get<std::int64_t>());
+      const bool fits = v.is_number_unsigned()
+                            ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<Int>::max())
+                            : v.is_number_integer() && v.get<std::int64_t>() >= static_cast<std::int64_t>(std::numeric_limits<Int>::min()) &&
+                                  (std::numeric_limits<Int>::max() >= std::numeric_limits<std::int64_t>::max() ||
+                                   v.get<std::int64_t>() <= static_cast<std::int64_t>(std::numeric_limits<Int>::max()));
+      if (!fits)
+        fail(keyPath(key), "an integer in [" + std::to_string(std::numeric_limits<Int>::min()) + ", " +
+                               std::to_string(std::numeric_limits<Int>::max()) + "]", v);
+      out = v.is_number_unsigned() ? static_cast<Int>(v.get<std::uint64_t>()) : static_cast<Int>(v.get<std::int64_t>());
+    });
+  }
+  // A string that names one of `names` (its spelling in the file) -> the matching value.
+  template <typename Enum>
+  void choice(const char* key, Enum& out, std::initializer_list<std::pair<const char*, Enum>> names) {
+    seen(key, [&](const json& v) {
+      std::string list;
+      for (const auto& [name, value] : names) {
+        if (v.is_string() && v.get<std::string>() == name) {
+          out = value;
+          return;
+        }
+        list += std::string(list.empty() ? "" : ", ") + "\"" + name + "\"";
+      }
+      fail(keyPath(key), "one of " + list, v);
     });
   }
   void strings(const char* key, std::vector<std::string>& out) {
@@ -88,11 +112,6 @@ class ObjectReader {
   }
 
  private:
-  static std::string fmt(double x) {
-    std::ostringstream s;
-    s << x;
-    return s.str();
-  }
   void seen(const char* key, const std::function<void(const json&)>& read) {
     known_[key] = true;
     auto it = obj_.find(key);
@@ -105,41 +124,50 @@ class ObjectReader {
   std::map<std::string, bool> known_;
 };
 
-void oneOf(const std::string& file, const std::string& key, const std::string& value,
-           std::initializer_list<const char*> allowed) {
-  std::string list;
-  for (const char* a : allowed) {
-    if (value == a) return;
-    list += std::string(list.empty() ? "" : ", ") + "\"" + a + "\"";
-  }
-  throw FormatError::inFile(file, "key '" + key + "': one of " + list, "\"" + value + "\"");
-}
-
 }  // namespace
 
 bool isLoopbackAddress(const std::string& a) {
   return a == "localhost" || a == "::1" || a.rfind("127.", 0) == 0;
 }
 
-void validateDaemonConfig(const DaemonConfig& c, const std::string& file) {
-  if (c.source.empty()) throw FormatError::inFile(file, "key 'source': a source URI", "\"\"");
-  if (c.bind.empty()) throw FormatError::inFile(file, "key 'http.bind': an IP address", "\"\"");
-  oneOf(file, "pipeline.coordinates", c.coordinates, {"head", "autokal"});
-  if (!c.palate.empty() && c.coordinates != "head")
+const char* toString(Coordinates c) { return c == Coordinates::Head ? "head" : "autokal"; }
+
+void HttpConfig::validate(const std::string& file) const {
+  if (bind.empty()) throw FormatError::inFile(file, "key 'http.bind': an IP address", "\"\"");
+}
+
+void PipelineConfig::validate(const std::string& file) const {
+  protocol::requireIntegerInRange(file, "pipeline.queue_frames", static_cast<std::int64_t>(queue_frames), 2, 1 << 20);
+  protocol::requireIntegerInRange(file, "pipeline.realtime_priority", realtime_priority, 0, 99);
+  protocol::requireIntegerInRange(file, "pipeline.debug_processing_delay_us", debug_processing_delay_us, 0, 1000000);
+  // A palate or a biteplate head frame is in head coordinates: meaningless as solved.
+  if (!palate.empty() && coordinates != Coordinates::Head)
     throw FormatError::inFile(file, "key 'pipeline.palate' only with pipeline.coordinates \"head\"",
-                              "coordinates \"" + c.coordinates + "\"");
-  if (!c.head_frame.empty() && c.coordinates != "head")
+                              std::string("coordinates \"") + toString(coordinates) + "\"");
+  if (!head_frame.empty() && coordinates != Coordinates::Head)
     throw FormatError::inFile(file, "key 'pipeline.head_frame' only with pipeline.coordinates \"head\"",
-                              "coordinates \"" + c.coordinates + "\"");
-  oneOf(file, "solver.polarity", c.polarity, {"new", "old"});
+                              std::string("coordinates \"") + toString(coordinates) + "\"");
+}
+
+void RecorderConfig::validate(const std::string& file) const {
+  if (dir.empty()) throw FormatError::inFile(file, "key 'recording.dir': a folder", "\"\"");
+  protocol::requireIntegerInRange(file, "recording.sync_interval_ms", sync_interval_ms, 10, 600000);
+}
+
+void StreamConfig::validate(const std::string& file) const {
+  protocol::requireIntegerInRange(file, "stream.mesh_keyframe_interval", mesh_keyframe_interval, 1, 10000);
+}
+
+void DaemonConfig::validate(const std::string& file) const {
+  if (source.empty()) throw FormatError::inFile(file, "key 'source': a source URI", "\"\"");
   // rig: "demo", "" or a rig file (checked when the daemon loads it, naming the file).
-  if (!c.viewer_token.empty() && c.viewer_token.size() < 16)
-    throw FormatError::inFile(file, "key 'security.viewer_token': at least 16 characters", "a shorter token");
-  if (!c.control_token.empty() && c.control_token.size() < 16)
-    throw FormatError::inFile(file, "key 'security.control_token': at least 16 characters", "a shorter token");
-  if (c.pong_timeout_s < c.ping_interval_s)
-    throw FormatError::inFile(file, "key 'limits.pong_timeout_s': at least limits.ping_interval_s",
-                              std::to_string(c.pong_timeout_s));
+  http.validate(file);
+  security.validate(file);
+  limits.validate(file);
+  pipeline.validate(file);
+  recording.validate(file);
+  health.validate(file);
+  stream.validate(file);
 }
 
 DaemonConfig parseDaemonConfig(const json& j, const std::string& file) {
@@ -148,49 +176,51 @@ DaemonConfig parseDaemonConfig(const json& j, const std::string& file) {
   top.string("source", c.source);
   top.string("layout", c.layout);
   top.object("http", [&](ObjectReader& r) {
-    r.string("bind", c.bind);
-    r.integer("port", c.port, 0, 65535);
-    r.string("web_root", c.web_root);
-    r.strings("allowed_origins", c.allowed_origins);
+    r.string("bind", c.http.bind);
+    r.integer("port", c.http.port);
+    r.string("web_root", c.http.web_root);
+    r.strings("allowed_origins", c.http.allowed_origins);
   });
   top.object("security", [&](ObjectReader& r) {
-    r.string("viewer_token", c.viewer_token);
-    r.string("control_token", c.control_token);
+    r.string("viewer_token", c.security.viewer_token);
+    r.string("control_token", c.security.control_token);
   });
   top.object("limits", [&](ObjectReader& r) {
-    r.integer("max_clients", c.max_clients, 1, 100000);
-    r.integer("max_message_bytes", c.max_message_bytes, 1024, 16 << 20);
-    r.number("messages_per_s", c.messages_per_s, 1, 100000);
-    r.number("message_burst", c.message_burst, 1, 100000);
-    r.integer("client_buffer_bytes", c.client_buffer_bytes, 1024, 1 << 30);
-    r.number("slow_client_close_s", c.slow_client_close_s, 0.1, 3600);
-    r.number("ping_interval_s", c.ping_interval_s, 0.1, 3600);
-    r.number("pong_timeout_s", c.pong_timeout_s, 0.1, 3600);
+    ClientLimits& l = c.limits;
+    r.integer("max_clients", l.max_clients);
+    r.integer("max_message_bytes", l.max_message_bytes);
+    r.number("messages_per_s", l.messages_per_s);
+    r.number("message_burst", l.message_burst);
+    r.integer("client_buffer_bytes", l.client_buffer_bytes);
+    r.number("slow_client_close_s", l.slow_client_close_s);
+    r.number("ping_interval_s", l.ping_interval_s);
+    r.number("pong_timeout_s", l.pong_timeout_s);
   });
   top.object("pipeline", [&](ObjectReader& r) {
-    r.integer("queue_frames", c.queue_frames, 2, 1 << 20);
-    r.integer("realtime_priority", c.realtime_priority, 0, 99);
-    r.integer("debug_processing_delay_us", c.debug_processing_delay_us, 0, 1000000);
-    r.string("coordinates", c.coordinates);
-    r.string("head_frame", c.head_frame);
-    r.string("palate", c.palate);
+    PipelineConfig& p = c.pipeline;
+    r.integer("queue_frames", p.queue_frames);
+    r.integer("realtime_priority", p.realtime_priority);
+    r.integer("debug_processing_delay_us", p.debug_processing_delay_us);
+    r.choice("coordinates", p.coordinates, {{"head", Coordinates::Head}, {"autokal", Coordinates::Autokal}});
+    r.string("head_frame", p.head_frame);
+    r.string("palate", p.palate);
   });
   top.object("solver", [&](ObjectReader& r) {
-    r.string("polarity", c.polarity);
+    r.choice("polarity", c.solver.polarity, {{"new", core::T6Polarity::New}, {"old", core::T6Polarity::Old}});
   });
   top.object("recording", [&](ObjectReader& r) {
-    r.string("dir", c.recording_dir);
-    r.boolean("start", c.recording_start);
-    r.integer("sync_interval_ms", c.recording_sync_interval_ms, 10, 600000);
+    r.string("dir", c.recording.dir);
+    r.boolean("start", c.recording.start);
+    r.integer("sync_interval_ms", c.recording.sync_interval_ms);
   });
   top.object("health", [&](ObjectReader& r) {
-    r.number("max_frame_age_s", c.health_max_frame_age_s, 0.1, 3600);
-    r.number("max_solver_failure_rate", c.health_max_solver_failure_rate, 0, 1);
+    r.number("max_frame_age_s", c.health.max_frame_age_s);
+    r.number("max_solver_failure_rate", c.health.max_solver_failure_rate);
   });
-  top.object("stream", [&](ObjectReader& r) { r.integer("mesh_keyframe_interval", c.mesh_keyframe_interval, 1, 10000); });
+  top.object("stream", [&](ObjectReader& r) { r.integer("mesh_keyframe_interval", c.stream.mesh_keyframe_interval); });
   top.string("rig", c.rig);
   top.finish();
-  validateDaemonConfig(c, file);
+  c.validate(file);
   return c;
 }
 
@@ -212,29 +242,37 @@ DaemonConfig loadDaemonConfig(const std::filesystem::path& path) {
 }
 
 json toJson(const DaemonConfig& c) {
+  const ClientLimits& l = c.limits;
+  const PipelineConfig& p = c.pipeline;
   return {{"source", c.source},
           {"layout", c.layout},
-          {"http", {{"bind", c.bind}, {"port", c.port}, {"web_root", c.web_root}, {"allowed_origins", c.allowed_origins}}},
-          {"security", {{"viewer_token", c.viewer_token}, {"control_token", c.control_token}}},
+          {"http", {{"bind", c.http.bind}, {"port", c.http.port}, {"web_root", c.http.web_root}, {"allowed_origins", c.http.allowed_origins}}},
+          {"security", {{"viewer_token", c.security.viewer_token}, {"control_token", c.security.control_token}}},
           {"limits",
-           {{"max_clients", c.max_clients},
-            {"max_message_bytes", c.max_message_bytes},
-            {"messages_per_s", c.messages_per_s},
-            {"message_burst", c.message_burst},
-            {"client_buffer_bytes", c.client_buffer_bytes},
-            {"slow_client_close_s", c.slow_client_close_s},
-            {"ping_interval_s", c.ping_interval_s},
-            {"pong_timeout_s", c.pong_timeout_s}}},
-          {"pipeline", {{"queue_frames", c.queue_frames}, {"realtime_priority", c.realtime_priority}, {"debug_processing_delay_us", c.debug_processing_delay_us}, {"coordinates", c.coordinates}, {"head_frame", c.head_frame}, {"palate", c.palate}}},
-          {"solver", {{"polarity", c.polarity}}},
-          {"recording", {{"dir", c.recording_dir}, {"start", c.recording_start}, {"sync_interval_ms", c.recording_sync_interval_ms}}},
-          {"health", {{"max_frame_age_s", c.health_max_frame_age_s}, {"max_solver_failure_rate", c.health_max_solver_failure_rate}}},
-          {"stream", {{"mesh_keyframe_interval", c.mesh_keyframe_interval}}},
+           {{"max_clients", l.max_clients},
+            {"max_message_bytes", l.max_message_bytes},
+            {"messages_per_s", l.messages_per_s},
+            {"message_burst", l.message_burst},
+            {"client_buffer_bytes", l.client_buffer_bytes},
+            {"slow_client_close_s", l.slow_client_close_s},
+            {"ping_interval_s", l.ping_interval_s},
+            {"pong_timeout_s", l.pong_timeout_s}}},
+          {"pipeline",
+           {{"queue_frames", p.queue_frames},
+            {"realtime_priority", p.realtime_priority},
+            {"debug_processing_delay_us", p.debug_processing_delay_us},
+            {"coordinates", toString(p.coordinates)},
+            {"head_frame", p.head_frame},
+            {"palate", p.palate}}},
+          {"solver", {{"polarity", c.solver.polarity == core::T6Polarity::Old ? "old" : "new"}}},
+          {"recording", {{"dir", c.recording.dir}, {"start", c.recording.start}, {"sync_interval_ms", c.recording.sync_interval_ms}}},
+          {"health", {{"max_frame_age_s", c.health.max_frame_age_s}, {"max_solver_failure_rate", c.health.max_solver_failure_rate}}},
+          {"stream", {{"mesh_keyframe_interval", c.stream.mesh_keyframe_interval}}},
           {"rig", c.rig}};
 }
 
 std::filesystem::path resolveWebRoot(const DaemonConfig& c) {
-  if (!c.web_root.empty()) return c.web_root;
+  if (!c.http.web_root.empty()) return c.http.web_root;
   return defaultWebRoot();
 }
 

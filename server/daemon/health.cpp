@@ -1,8 +1,16 @@
 #include "server/daemon/health.hpp"
 
+#include "protocol/config_check.hpp"
+
 #include <cstdio>
 
 namespace emalive::server {
+
+void HealthLimits::validate(const std::string& file) const {
+  protocol::requireInRange(file, "health.max_frame_age_s", max_frame_age_s, 0.1, 3600);
+  protocol::requireInRange(file, "health.max_solver_failure_rate", max_solver_failure_rate, 0, 1);
+}
+
 
 namespace {
 

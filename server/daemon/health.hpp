@@ -19,9 +19,12 @@
 
 namespace emalive::server {
 
+// Config section "health".
 struct HealthLimits {
   double max_frame_age_s = 2.0;
   double max_solver_failure_rate = 0.5;
+  // Throws protocol::FormatError naming `file` and the key (health.*).
+  void validate(const std::string& file) const;
 };
 
 struct HealthInputs {

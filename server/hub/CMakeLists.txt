@@ -3,6 +3,7 @@
 find_package(websocketpp REQUIRED)
 add_library(emalive_hub STATIC
   hub.cpp
+  hub_options.cpp
   http_util.cpp
   auth_backoff.cpp
   latency_stats.cpp

@@ -125,8 +125,8 @@ struct Hub::Impl {
     ws.set_access_channels(websocketpp::log::alevel::all);
     ws.set_error_channels(websocketpp::log::elevel::all);
     ws.set_reuse_addr(true);
-    ws.set_max_message_size(options.max_message_bytes);
-    ws.set_max_http_body_size(options.max_message_bytes);
+    ws.set_max_message_size(options.limits.max_message_bytes);
+    ws.set_max_http_body_size(options.limits.max_message_bytes);
     ws.set_close_handshake_timeout(2000);
     ws.set_open_handshake_timeout(5000);
     ws.set_listen_backlog(128);
@@ -230,10 +230,10 @@ struct Hub::Impl {
   }
 
   void armPing() {
-    tick(*ping_timer, options.ping_interval_s, [this] {
+    tick(*ping_timer, options.limits.ping_interval_s, [this] {
       for (auto& [hdl, c] : clients) {
         if (c.closing) continue;
-        if (secondsSince(c.last_heard) > options.pong_timeout_s) {
+        if (secondsSince(c.last_heard) > options.limits.pong_timeout_s) {
           close(c, kCloseKeepAlive, "keep-alive timeout");
           continue;
         }
@@ -296,12 +296,12 @@ struct Hub::Impl {
   }
 
   Auth viewerAuth(const ConnPtr& con, double& wait_s) {
-    if (options.viewer_token.empty()) return Auth::Ok;
+    if (options.tokens.viewer_token.empty()) return Auth::Ok;
     std::optional<std::string> presented = queryParam(con->get_resource(), "token");
     const std::string auth = con->get_request_header("Authorization");
     const std::string prefix = "Bearer ";
     if (!presented && auth.compare(0, prefix.size(), prefix) == 0) presented = auth.substr(prefix.size());
-    return checkToken(presented, options.viewer_token, peerAddress(con), wait_s);
+    return checkToken(presented, options.tokens.viewer_token, peerAddress(con), wait_s);
   }
 
   static std::string backoffText(double wait_s) {
@@ -311,7 +311,7 @@ struct Hub::Impl {
   // Without a viewer token the data is open to whoever reaches the port, so a request must name
   // the server by an IP literal, localhost or an allowed origin's host (docs/security.md).
   bool hostOk(const ConnPtr& con) const {
-    return !options.viewer_token.empty() || hostAllowed(con->get_request_header("Host"), origins);
+    return !options.tokens.viewer_token.empty() || hostAllowed(con->get_request_header("Host"), origins);
   }
   // One Host header of the form host[:port], with or without a viewer token. WebSocket++ joins
   // repeated headers with ", ", which the strict parse refuses.
@@ -343,7 +343,7 @@ struct Hub::Impl {
     const std::string origin = con->get_request_header("Origin");
     if (!origin.empty() && std::find(origins.begin(), origins.end(), origin) == origins.end())
       return refuse(websocketpp::http::status_code::forbidden, "origin '" + origin + "' is not allowed");
-    if (clients.size() >= options.max_clients)
+    if (clients.size() >= options.limits.max_clients)
       return refuse(websocketpp::http::status_code::service_unavailable, "too many clients");
     return true;
   }
@@ -427,7 +427,7 @@ struct Hub::Impl {
     Client c;
     c.con = ws.get_con_from_hdl(h);
     c.address = peerAddress(c.con);
-    c.tokens = options.message_burst;
+    c.tokens = options.limits.message_burst;
     auto& client = clients.emplace(h, std::move(c)).first->second;
     counters.clients.store(clients.size());
     counters.connections_total.fetch_add(1);
@@ -468,13 +468,13 @@ struct Hub::Impl {
 
   bool takeToken(Client& c) {
     const auto now = std::chrono::steady_clock::now();
-    c.tokens = std::min(options.message_burst,
-                        c.tokens + options.message_rate_hz *
+    c.tokens = std::min(options.limits.message_burst,
+                        c.tokens + options.limits.messages_per_s *
                                        std::chrono::duration<double>(now - c.tokens_at).count());
     c.tokens_at = now;
     if (c.tokens >= 1.0) {
       c.tokens -= 1.0;
-      if (c.tokens >= options.message_burst - 1.0) c.rate_strikes = 0;
+      if (c.tokens >= options.limits.message_burst - 1.0) c.rate_strikes = 0;
       return true;
     }
     return false;
@@ -491,12 +491,12 @@ struct Hub::Impl {
       return close(c, kCloseUnsupported, "binary messages are not accepted");
     }
     if (!takeToken(c)) {
-      if (++c.rate_strikes > static_cast<int>(options.message_burst)) {
+      if (++c.rate_strikes > static_cast<int>(options.limits.message_burst)) {
         counters.protocol_errors.fetch_add(1);
         return close(c, kCloseRateLimit, "message rate limit exceeded repeatedly");
       }
       return sendError(c, protocol::ErrorCode::RateLimited, "too many messages: at most " +
-                       std::to_string(int(options.message_rate_hz)) + " a second");
+                       std::to_string(int(options.limits.messages_per_s)) + " a second");
     }
     protocol::ParseResult parsed = protocol::parseClientMessage(msg->get_payload());
     if (!parsed.message) {
@@ -537,15 +537,15 @@ struct Hub::Impl {
   void command(Client& c, const protocol::CommandRequest& cmd) {
     // A viewer token alone lets its holders watch, not command: without a control token there is
     // no one the server may take commands from (docs/security.md).
-    if (commandsDisabled(options)) {
+    if (options.tokens.commandsDisabled()) {
       counters.protocol_errors.fetch_add(1);
       sendText(c, protocol::makeNack(cmd.id, protocol::ErrorCode::Unauthorized, kCommandsDisabledText));
       if (++c.unauthorized >= kUnauthorizedLimit) close(c, kClosePolicy, "repeated unauthorised commands");
       return;
     }
     double wait_s = 0;
-    const Auth auth = options.control_token.empty() ? Auth::Ok
-                      : checkToken(cmd.token, options.control_token, c.address, wait_s);
+    const Auth auth = options.tokens.control_token.empty() ? Auth::Ok
+                      : checkToken(cmd.token, options.tokens.control_token, c.address, wait_s);
     if (auth == Auth::Backoff) {
       counters.protocol_errors.fetch_add(1);
       sendText(c, protocol::makeNack(cmd.id, protocol::ErrorCode::RateLimited, backoffText(wait_s)));
@@ -637,9 +637,9 @@ struct Hub::Impl {
   // Sends the slot if the client's queue allows; tracks sustained overload.
   void service(Client& c) {
     if (c.closing) return;
-    if (c.con->get_buffered_amount() > options.client_buffer_bytes) {
+    if (c.con->get_buffered_amount() > options.limits.client_buffer_bytes) {
       if (!c.overloaded_since) c.overloaded_since = std::chrono::steady_clock::now();
-      else if (secondsSince(*c.overloaded_since) > options.slow_close_s) {
+      else if (secondsSince(*c.overloaded_since) > options.limits.slow_client_close_s) {
         counters.slow_closes.fetch_add(1);
         return close(c, kCloseSlowConsumer, "slow consumer: frames queued for too long");
       }

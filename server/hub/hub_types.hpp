@@ -16,21 +16,37 @@
 
 namespace emalive::server {
 
+// Who may watch and who may command (config section "security"; docs/security.md).
+struct AccessTokens {
+  std::string viewer_token;   // empty: none needed (loopback only, checked by the daemon)
+  std::string control_token;  // empty: commands need no token
+  // True when the server takes no commands at all: a viewer token is set without a control token.
+  bool commandsDisabled() const { return !viewer_token.empty() && control_token.empty(); }
+  // Throws protocol::FormatError naming `file` and the key (security.*).
+  void validate(const std::string& file) const;
+};
+
+// What one client may cost the server (config section "limits"; the names are its keys).
+struct ClientLimits {
+  std::size_t max_clients = 256;               // more WebSocket clients: HTTP 503
+  std::size_t max_message_bytes = 64 * 1024;   // larger client messages: close 1009
+  double messages_per_s = 50.0;                // client message token bucket
+  double message_burst = 100.0;
+  std::size_t client_buffer_bytes = 64 * 1024; // queued above this: hold frames in the slot
+  double slow_client_close_s = 5.0;            // queued above the limit this long: close 4000
+  double ping_interval_s = 5.0;
+  double pong_timeout_s = 15.0;                // nothing heard for this long: close
+  // Throws protocol::FormatError naming `file` and the key (limits.*).
+  void validate(const std::string& file) const;
+};
+
 struct HubOptions {
   std::string bind_address = "127.0.0.1";
   std::uint16_t port = 8080;             // 0: any free port (tests); see Hub::port()
-  std::string viewer_token;              // empty: none needed (loopback only, checked by the daemon)
-  std::string control_token;             // empty: commands need no token
   std::vector<std::string> allowed_origins;  // empty: http://127.0.0.1:P, http://localhost:P, the bind address
   std::filesystem::path static_root;     // the built web client (web-client/dist)
-  std::size_t max_message_bytes = 64 * 1024;  // larger client messages: close 1009
-  double message_rate_hz = 50.0;         // client message token bucket
-  double message_burst = 100.0;
-  std::size_t client_buffer_bytes = 64 * 1024;  // queued above this: hold frames in the slot
-  double slow_close_s = 5.0;             // queued above the limit this long: close 4000
-  double ping_interval_s = 5.0;
-  double pong_timeout_s = 15.0;          // nothing heard for this long: close
-  std::size_t max_clients = 256;         // more WebSocket clients: HTTP 503
+  AccessTokens tokens;
+  ClientLimits limits;
   double source_rate_hz = 200.0;         // for the per-client decimation
   int mesh_keyframe_interval = 30;
   int realtime_priority = 0;             // SCHED_FIFO priority of the network thread (0: normal)
@@ -57,8 +73,6 @@ struct CommandOutcome {
   std::string error;
 };
 
-// True when the server takes no commands at all: a viewer token is set without a control token.
-inline bool commandsDisabled(const HubOptions& o) { return !o.viewer_token.empty() && o.control_token.empty(); }
 inline constexpr const char* kCommandsDisabledText =
     "commands are disabled: this server has a viewer token but no control token (security.control_token)";
 

@@ -94,12 +94,12 @@ TEST_F(UsbReplug, DaemonReportsReconnectsRecordsTheGapAndKeepsServing) {
 
   DaemonConfig c;
   c.source = "usb:1209:ea50?poll_ms=20&size=4096";
-  c.port = 0;
+  c.http.port = 0;
   c.rig = "";
-  c.coordinates = "autokal";
-  c.recording_dir = (dir.path() / "rec").string();
-  c.recording_start = true;
-  c.recording_sync_interval_ms = 100;
+  c.pipeline.coordinates = Coordinates::Autokal;
+  c.recording.dir = (dir.path() / "rec").string();
+  c.recording.start = true;
+  c.recording.sync_interval_ms = 100;
   Daemon daemon(c, std::make_unique<NullProcessor>());
   daemon.start();
   const auto frames = [&] { return daemon.status()["source"]["counters"]["frames"].get<std::uint64_t>(); };

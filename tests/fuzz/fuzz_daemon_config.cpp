@@ -14,10 +14,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string text(reinterpret_cast<const char*>(data), size);
   nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded()) return 0;
+  emalive::server::DaemonConfig config;
   try {
-    const auto config = emalive::server::parseDaemonConfig(j, "fuzz.json");
-    emalive::server::validateDaemonConfig(config, "fuzz.json");
+    config = emalive::server::parseDaemonConfig(j, "fuzz.json");
   } catch (const emalive::protocol::FormatError&) {
+    return 0;
+  }
+  // What parsed is valid, and its JSON form parses back to the same configuration.
+  try {
+    config.validate("fuzz.json");
+    if (emalive::server::toJson(emalive::server::parseDaemonConfig(emalive::server::toJson(config), "again")) !=
+        emalive::server::toJson(config))
+      std::abort();
+  } catch (const emalive::protocol::FormatError&) {
+    std::abort();
   }
   return 0;
 }

@@ -29,17 +29,25 @@ TEST(DaemonConfig, ShippedDefaultFileMatchesTheBuiltInDefaults) {
   ASSERT_TRUE(std::filesystem::exists(path)) << path;
   const DaemonConfig c = loadDaemonConfig(path);
   EXPECT_EQ(toJson(c), toJson(DaemonConfig{}));
-  EXPECT_EQ(c.bind, "127.0.0.1");
-  EXPECT_EQ(c.port, 8080);
+  EXPECT_EQ(c.http.bind, "127.0.0.1");
+  EXPECT_EQ(c.http.port, 8080);
+  EXPECT_EQ(c.pipeline.coordinates, Coordinates::Head);
+  EXPECT_EQ(c.solver.polarity, emalive::core::T6Polarity::New);
 }
 
 TEST(DaemonConfig, RoundTripsThroughJson) {
   DaemonConfig c;
-  c.port = 9001;
-  c.allowed_origins = {"https://ema.example.org"};
-  c.coordinates = "autokal";
-  c.recording_start = true;
-  EXPECT_EQ(toJson(parseDaemonConfig(toJson(c), "x")), toJson(c));
+  c.http.port = 9001;
+  c.http.allowed_origins = {"https://ema.example.org"};
+  c.pipeline.coordinates = Coordinates::Autokal;
+  c.solver.polarity = emalive::core::T6Polarity::Old;
+  c.recording.start = true;
+  c.limits.max_clients = 12;
+  const DaemonConfig back = parseDaemonConfig(toJson(c), "x");
+  EXPECT_EQ(toJson(back), toJson(c));
+  EXPECT_EQ(back.pipeline.coordinates, Coordinates::Autokal);
+  EXPECT_EQ(back.solver.polarity, emalive::core::T6Polarity::Old);
+  EXPECT_EQ(back.limits.max_clients, 12u);
 }
 
 TEST(DaemonConfig, ErrorsNameTheKey) {
@@ -51,6 +59,41 @@ TEST(DaemonConfig, ErrorsNameTheKey) {
   EXPECT_NE(errorFor({{"security", {{"viewer_token", "short"}}}}).find("security.viewer_token"), std::string::npos);
   EXPECT_NE(errorFor({{"recording", {{"start", "yes"}}}}).find("recording.start"), std::string::npos);
   EXPECT_NE(errorFor(json::array()).find("JSON object"), std::string::npos);
+  // Enums list what they accept.
+  EXPECT_NE(errorFor({{"solver", {{"polarity", "inverted"}}}}).find(R"(one of "new", "old")"), std::string::npos);
+  // A negative count does not wrap into a huge unsigned one.
+  EXPECT_NE(errorFor({{"limits", {{"max_clients", -1}}}}).find("limits.max_clients"), std::string::npos);
+  EXPECT_NE(errorFor({{"health", {{"max_solver_failure_rate", 1.5}}}}).find("health.max_solver_failure_rate"), std::string::npos);
+}
+
+// Flags change fields after parsing: each part's validate() gives them the checks of the file.
+TEST(DaemonConfig, EachPartValidatesValuesSetInCode) {
+  const auto errorOf = [](const DaemonConfig& c) {
+    try {
+      c.validate("command line");
+    } catch (const FormatError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(errorOf(DaemonConfig{}), "");
+  DaemonConfig c;
+  c.limits.pong_timeout_s = 1;  // below ping_interval_s (5)
+  EXPECT_NE(errorOf(c).find("limits.pong_timeout_s"), std::string::npos);
+  c = DaemonConfig{};
+  c.pipeline.coordinates = Coordinates::Autokal;
+  c.pipeline.palate = "palate.json";
+  EXPECT_NE(errorOf(c).find("pipeline.palate"), std::string::npos);
+  c = DaemonConfig{};
+  c.recording.sync_interval_ms = 1;
+  EXPECT_NE(errorOf(c).find("recording.sync_interval_ms"), std::string::npos);
+  EXPECT_NE(errorOf(c).find("command line"), std::string::npos);
+  c = DaemonConfig{};
+  c.security.control_token = "short";
+  EXPECT_NE(errorOf(c).find("security.control_token"), std::string::npos);
+  c = DaemonConfig{};
+  c.http.bind = "";
+  EXPECT_NE(errorOf(c).find("http.bind"), std::string::npos);
 }
 
 TEST(DaemonConfig, BadJsonNamesTheLine) {

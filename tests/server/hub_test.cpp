@@ -311,8 +311,8 @@ TEST_F(HubTest, DecimatesToTheRequestedRate) {
 
 TEST_F(HubTest, AClientThatNeverReadsIsClosedAndDoesNotStallOthers) {
   server::HubOptions o;
-  o.slow_close_s = 0.5;
-  o.client_buffer_bytes = 4096;
+  o.limits.slow_client_close_s = 0.5;
+  o.limits.client_buffer_bytes = 4096;
   startHub(o);
   // The stuck client: a raw socket that completes the handshake, subscribes, never reads.
   int fd = ::socket(AF_INET, SOCK_STREAM, 0);
@@ -358,7 +358,7 @@ TEST_F(HubTest, AClientThatNeverReadsIsClosedAndDoesNotStallOthers) {
 
 TEST_F(HubTest, GarbageOversizedAndBinaryMessagesGetErrorsOrCloseCodes) {
   server::HubOptions o;
-  o.max_message_bytes = 4096;
+  o.limits.max_message_bytes = 4096;
   startHub(o);
   WsClient c(url());
   ASSERT_TRUE(c.waitOpen());
@@ -417,8 +417,8 @@ TEST_F(HubTest, HundredClientsComingAndGoingLeaveASubscriberComplete) {
 
 TEST_F(HubTest, ViewerTokenAndOriginAreChecked) {
   server::HubOptions o;
-  o.viewer_token = "0123456789abcdef-viewer";
-  o.control_token = "0123456789abcdef-control";
+  o.tokens.viewer_token = "0123456789abcdef-viewer";
+  o.tokens.control_token = "0123456789abcdef-control";
   startHub(o);
   WsClient none(url());
   ASSERT_TRUE(none.waitDone());
