@@ -147,7 +147,7 @@ void runNetworkFakeDevice(const FakeDeviceArgs& a) {
   if (!a.layout.empty()) {
     try {
       layout = server::loadSensorLayout(a.layout);
-    } catch (const std::runtime_error& e) {
+    } catch (const server::UnknownLayoutError& e) {
       throw UsageError(e.what());
     }
     for (const auto& ch : layout->channels) o.labels.push_back(ch.name);

@@ -14,7 +14,7 @@
 #include "protocol/formats/format_detect.hpp"
 #include "protocol/formats/pos_stream.hpp"
 #include "server/cli/cli_support.hpp"
-#include "server/daemon/data_folders.hpp"
+#include "server/daemon/layout_files.hpp"
 #include "server/core/model/orientation.hpp"
 #include "server/core/sim/coil_pose.hpp"
 #include "server/core/sim/sensor_layout.hpp"
@@ -32,17 +32,14 @@ inline void writeTextFile(const std::string& path, const std::string& text) {
   if (!out) throw DataError("cannot write " + path);
 }
 
-// NAME (NAME.json in the layouts folder, server/daemon/data_folders.hpp, else the embedded
-// layout) or FILE.json.
+// NAME or FILE.json, as serve finds it (server/daemon/layout_files.hpp); an unknown name is a
+// usage error (exit 2).
 inline core::SensorLayout loadLayout(const std::string& name_or_file) {
-  namespace fs = std::filesystem;
-  const bool is_file = name_or_file.find('/') != std::string::npos ||
-                       fs::path(name_or_file).extension() == ".json" || fs::exists(name_or_file);
-  if (is_file) return core::layoutFromJson(protocol::readWholeFile(name_or_file), name_or_file);
-  const fs::path p = server::layoutsFolder() / (name_or_file + ".json");
-  if (fs::exists(p)) return core::layoutFromJson(protocol::readWholeFile(p.string()), p.string());
-  if (auto l = core::builtinLayout(name_or_file)) return *l;
-  throw UsageError("unknown layout '" + name_or_file + "' (built in: mngu0, ag501-greek; or a FILE.json)");
+  try {
+    return server::loadSensorLayout(name_or_file);
+  } catch (const server::UnknownLayoutError& e) {
+    throw UsageError(e.what());
+  }
 }
 
 // --layout when given, else layout.json beside the sweep (what `emalive simulate` writes).

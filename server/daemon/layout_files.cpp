@@ -24,7 +24,7 @@ core::SensorLayout readLayoutFile(const fs::path& path) {
 }  // namespace
 
 core::SensorLayout loadSensorLayout(const std::string& name) {
-  if (name.empty()) throw std::runtime_error("sensor layout: empty name");
+  if (name.empty()) throw UnknownLayoutError("sensor layout: empty name");
   const bool is_path = name.find('/') != std::string::npos || fs::path(name).extension() == ".json";
   if (is_path) return readLayoutFile(name);
   if (auto builtin = core::builtinLayout(name)) return *builtin;
@@ -37,7 +37,7 @@ core::SensorLayout loadSensorLayout(const std::string& name) {
   }
   std::string known;
   for (const auto& n : knownLayoutNames()) known += (known.empty() ? "" : ", ") + n;
-  throw std::runtime_error("sensor layout '" + name + "' is unknown (known: " + known + "; looked for " +
+  throw UnknownLayoutError("unknown layout '" + name + "' (known: " + known + "; looked for " +
                            file.string() + ")");
 }
 

@@ -70,7 +70,8 @@ TEST(LayoutFiles, AnUnknownNameListsTheKnownOnes) {
   try {
     loadSensorLayout("wave-99");
     FAIL() << "no error";
-  } catch (const std::runtime_error& e) {
+  } catch (const UnknownLayoutError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown layout 'wave-99'"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("wave-16"), std::string::npos) << e.what();
   }
 }
