@@ -134,6 +134,7 @@ class Relay(threading.Thread):
         self.forwarded = []       # seqs written intact to serve's PTY
         self.corrupted = []       # seqs written corrupted
         self.lost = []            # seqs the device sent while unplugged / not writable
+        self.in_pty_at_unplug = []  # forwarded seqs that may still have been in the PTY at an unplug
         self.garbage_runs = 0
         self.damaged_upstream = 0  # frames that arrived broken from the fake device
         self.transform = None     # f(seq, frame_bytes) -> (bytes, corrupted: bool)
@@ -157,6 +158,9 @@ class Relay(threading.Thread):
             # The port vanishes (as /dev/ttyUSB0 does): the link goes first, so serve cannot
             # reopen the closed PTY's number, which another PTY on the machine may reuse.
             os.unlink(self.link)
+            # What serve had not read yet goes with the port. A PTY holds a few KB: at most the
+            # last 16 frames (300 bytes each); which of them is not observable from here.
+            self.in_pty_at_unplug += self.forwarded[-16:]
             self.out.close()
 
     def plug(self):

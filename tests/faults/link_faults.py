@@ -77,17 +77,31 @@ def policy_drops(m):
 
 
 def check_recording(c, rec_dir, relay, expect_missing=None):
-    """Sample i of the .amp is the i-th frame serve was sent intact (the recorder's contract),
-    byte for byte; every seq of the recorded range is in the file or counted missing in the
-    sidecar's gaps."""
+    """Each sample of the .amp is, byte for byte, the frame the device sent with the seq the
+    recording gives it (rebuilt from first_seq and the sidecar's gaps), in device order; every
+    seq of the recorded range is in the file or counted missing in the sidecar's gaps; and every
+    frame written intact to serve's PTY is in the file, but for those still in the PTY when it
+    was unplugged (the kernel drops them with the port, as a real unplug does; serve then counts
+    them missing)."""
     side, samples, size = h.read_recording(rec_dir)
-    fwd = relay.forwarded
-    wrong = sum(1 for i, (_, s) in enumerate(samples) if i >= len(fwd) or relay.sent[fwd[i]] != s)
-    c.expect(wrong == 0, "sample i of the recording is the i-th intact frame sent, byte for byte",
+    seqs = [q for q, _ in samples]
+    wrong = sum(1 for q, s in samples if relay.sent.get(q) != s)
+    c.expect(wrong == 0, "sample with seq q of the recording is frame q the device sent, byte for byte",
              "%d samples, %d differ" % (len(samples), wrong))
-    if samples and side["complete"]:  # after kill -9 the sidecar's gap list lags the file
-        in_file = set(fwd[:len(samples)])
+    forwarded = set(relay.forwarded)
+    out_of_order = sum(1 for a, b in zip(seqs, seqs[1:]) if b <= a)
+    not_forwarded = sum(1 for q in seqs if q not in forwarded)
+    c.expect(out_of_order == 0 and not_forwarded == 0, "samples in device order, each a frame sent intact",
+             "%d out of order, %d never sent intact" % (out_of_order, not_forwarded))
+    if samples:
+        in_file = set(seqs)
         first, last = min(in_file), max(in_file)
+        unseen = sorted(q for q in forwarded if first <= q <= last and q not in in_file)
+        in_pty = set(relay.in_pty_at_unplug)
+        c.expect(all(q in in_pty for q in unseen),
+                 "every frame sent intact is recorded (but those in the PTY when it was unplugged)",
+                 "%d sent intact, not recorded: %s (in the PTY at an unplug: %d)" % (len(unseen), unseen[:5], len(in_pty)))
+    if samples and side["complete"]:  # after kill -9 the sidecar's gap list lags the file
         missing = sum(g["missing"] or 0 for g in side["gaps"])
         span = last - first + 1
         c.expect(len(in_file) + missing == span,
