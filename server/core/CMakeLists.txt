@@ -9,6 +9,7 @@ include(solve/head_sources.cmake)
 include(rig/sources.cmake)
 include(register/sources.cmake)
 include(anim/sources.cmake)
+include(targets/sources.cmake)
 
 # The numerics at -O3 in a release build (the top CMakeLists.txt says why).
 foreach(lib emalive_core emalive_rig_io)

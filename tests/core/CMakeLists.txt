@@ -6,3 +6,4 @@ emalive_add_test(core_head_test SOURCES head_kabsch_test.cpp head_tracker_test.c
 emalive_add_test(core_solver_sim_test SOURCES solver_sim_test.cpp LIBS emalive_core LABELS numeric)
 emalive_add_test(core_solver_tracker_test SOURCES solver_tracker_test.cpp LIBS emalive_core)
 emalive_add_test(core_anim_morph_basis_test SOURCES anim_morph_basis_test.cpp LIBS emalive_core)
+emalive_add_test(core_targets_test SOURCES targets_test.cpp LIBS emalive_core)
