@@ -40,7 +40,8 @@ SubscribeRequest parseSubscribe(const json& msg) {
     else if (name == "mesh") r.mesh = true;
     else if (name == "status") r.status = true;
     else if (name == "palate") r.palate = true;
-    else bad("subscribe: unknown stream '" + name.substr(0, 32) + "' (expected coils, bvh, mesh, status, palate)");
+    else if (name == "targets") r.targets = true;
+    else bad("subscribe: unknown stream '" + name.substr(0, 32) + "' (expected coils, bvh, mesh, status, palate, targets)");
   }
   if (const json* f = field(msg, "format")) {
     if (*f == "binary") r.format = StreamFormat::Binary;
@@ -72,20 +73,37 @@ PingRequest parsePing(const json& msg) {
   return r;
 }
 
-CommandRequest parseCommand(const json& msg, std::string& id_out) {
-  CommandRequest r;
+// The id and token every command carries.
+void parseIdAndToken(const json& msg, CommandRequest& r, std::string& id_out, const char* what) {
   const json* id = field(msg, "id");
-  if (!id || !id->is_string()) bad("command: 'id' must be a string");
+  if (!id || !id->is_string()) bad(std::string(what) + ": 'id' must be a string");
   r.id = id->get<std::string>();
   if (r.id.size() > 64) {
     r.id.clear();
-    bad("command: 'id' must be at most 64 characters");
+    bad(std::string(what) + ": 'id' must be at most 64 characters");
   }
   id_out = r.id;
   if (const json* t = field(msg, "token"); t && !t->is_null()) {
-    if (!t->is_string()) bad("command: 'token' must be a string");
+    if (!t->is_string()) bad(std::string(what) + ": 'token' must be a string");
     r.token = t->get<std::string>();
   }
+}
+
+// {"type":"targets","id":…,"set":{…}|null}: the set's content is the daemon's to check.
+CommandRequest parseTargets(const json& msg, std::string& id_out) {
+  CommandRequest r;
+  r.name = CommandName::SetTargets;
+  parseIdAndToken(msg, r, id_out, "targets");
+  const json* set = field(msg, "set");
+  if (!set) bad("targets: 'set' is required (an object, or null to clear)");
+  if (!set->is_null() && !set->is_object()) bad("targets: 'set' must be an object or null");
+  if (set->is_object()) r.target_set_json = set->dump(-1, ' ', false, json::error_handler_t::replace);
+  return r;
+}
+
+CommandRequest parseCommand(const json& msg, std::string& id_out) {
+  CommandRequest r;
+  parseIdAndToken(msg, r, id_out, "command");
   const json* name = field(msg, "name");
   if (!name || !name->is_string()) bad("command: 'name' must be a string");
   const auto& n = name->get_ref<const std::string&>();
@@ -124,10 +142,15 @@ CommandRequest parseCommand(const json& msg, std::string& id_out) {
       if (k < 1 || k > 10000) bad("capture_bind_pose: 'args.samples' must be in [1, 10000]");
       r.samples = static_cast<int>(k);
     }
-  } else {
+  } else if (n == "targets_start") r.name = CommandName::TargetsStart;
+  else if (n == "targets_pause") r.name = CommandName::TargetsPause;
+  else if (n == "targets_resume") r.name = CommandName::TargetsResume;
+  else if (n == "targets_stop") r.name = CommandName::TargetsStop;
+  else {
     throw Invalid{ErrorCode::UnknownType, "command: unknown name '" + n.substr(0, 32) +
                                               "' (expected pause, resume, seek, speed, record_start, "
-                                              "record_stop, capture_bind_pose)"};
+                                              "record_stop, capture_bind_pose, targets_start, targets_pause, "
+                                              "targets_resume, targets_stop)"};
   }
   return r;
 }
@@ -155,6 +178,11 @@ const char* toString(CommandName name) {
     case CommandName::RecordStart: return "record_start";
     case CommandName::RecordStop: return "record_stop";
     case CommandName::CaptureBindPose: return "capture_bind_pose";
+    case CommandName::SetTargets: return "targets";
+    case CommandName::TargetsStart: return "targets_start";
+    case CommandName::TargetsPause: return "targets_pause";
+    case CommandName::TargetsResume: return "targets_resume";
+    case CommandName::TargetsStop: return "targets_stop";
   }
   return "pause";
 }
@@ -182,9 +210,10 @@ ParseResult parseClientMessage(std::string_view text) {
     if (t == "subscribe") result.message = parseSubscribe(msg);
     else if (t == "ping") result.message = parsePing(msg);
     else if (t == "command") result.message = parseCommand(msg, id);
+    else if (t == "targets") result.message = parseTargets(msg, id);
     else
       throw Invalid{ErrorCode::UnknownType,
-                    "unknown message type '" + t.substr(0, 32) + "' (expected subscribe, ping, command)"};
+                    "unknown message type '" + t.substr(0, 32) + "' (expected subscribe, ping, command, targets)"};
   } catch (const Invalid& e) {
     result.error = {e.code, e.message, id};
   }

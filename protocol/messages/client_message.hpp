@@ -1,5 +1,6 @@
 #pragma once
-// Parser of the client → server control messages (docs/protocol.md): subscribe, ping, command.
+// Parser of the client → server control messages (docs/protocol.md): subscribe, ping, command,
+// targets (a target set, handled as a command: docs/biofeedback.md).
 // Pure function of the text; every malformed input yields an error code and a message that
 // names the offending field, never an exception.
 #include <cstdint>
@@ -25,7 +26,7 @@ inline constexpr double kMinSubscribeRateHz = 0.1;
 inline constexpr double kMaxSubscribeRateHz = 10000.0;
 
 struct SubscribeRequest {
-  bool coils = false, bvh = false, mesh = false, status = false, palate = false;
+  bool coils = false, bvh = false, mesh = false, status = false, palate = false, targets = false;
   StreamFormat format = StreamFormat::Binary;
   std::optional<double> rate_hz;  // kMinSubscribeRateHz..kMaxSubscribeRateHz when present
   MeshEncoding mesh_encoding = MeshEncoding::Float32;
@@ -35,7 +36,12 @@ struct PingRequest {
   double t_client = 0.0;  // echoed in the pong
 };
 
-enum class CommandName { Pause, Resume, Seek, Speed, RecordStart, RecordStop, CaptureBindPose };
+enum class CommandName {
+  Pause, Resume, Seek, Speed, RecordStart, RecordStop, CaptureBindPose,
+  // Biofeedback (docs/biofeedback.md): a `targets` message sets the target set; the others run
+  // its sequence.
+  SetTargets, TargetsStart, TargetsPause, TargetsResume, TargetsStop
+};
 // The wire name ("pause", "record_start", …).
 const char* toString(CommandName name);
 
@@ -50,6 +56,9 @@ struct CommandRequest {
   double factor = 1.0;
   std::string dir;
   int samples = 100;
+  // SetTargets: the "set" object as JSON text (checked by the daemon, which names the field
+  // in its nack); empty: clear the target set ("set": null).
+  std::string target_set_json;
 };
 
 using ClientMessage = std::variant<SubscribeRequest, PingRequest, CommandRequest>;

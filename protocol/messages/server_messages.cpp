@@ -14,6 +14,7 @@ json makeHello(const SessionInfo& s) {
   if (s.rig) streams.push_back("mesh");
   streams.push_back("status");
   if (s.live_palate) streams.push_back("palate");
+  if (s.targets) streams.push_back("targets");
   json hello = {{"type", "hello"},
                 {"server", s.server},
                 {"protocol", kProtocolVersion},

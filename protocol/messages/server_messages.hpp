@@ -46,6 +46,7 @@ struct SessionInfo {
   bool commands_enabled = true;  // false: a viewer token without a control token (docs/security.md)
   std::optional<ReplayInfo> replay;
   bool live_palate = false;  // the `palate` stream is offered
+  bool targets = false;      // the `targets` stream is offered (docs/biofeedback.md)
 };
 
 // The hello object (also served as /api/session).

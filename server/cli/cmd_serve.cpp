@@ -18,7 +18,7 @@ namespace emalive::cli {
 namespace {
 
 struct ServeArgs {
-  std::string config, source, layout, rig, bind, record;
+  std::string config, source, layout, rig, bind, record, targets;
   bool rig_given = false;
   int port = -1;
   std::string web_root;
@@ -29,6 +29,7 @@ server::DaemonConfig buildConfig(const ServeArgs& a) {
   if (!a.source.empty()) c.source = a.source;
   if (!a.layout.empty()) c.layout = a.layout;
   if (a.rig_given) c.rig = a.rig == "none" ? "" : a.rig;
+  if (!a.targets.empty()) c.targets = a.targets;
   if (!a.bind.empty()) c.http.bind = a.bind;
   if (a.port >= 0) c.http.port = static_cast<std::uint16_t>(a.port);
   if (!a.web_root.empty()) c.http.web_root = a.web_root;
@@ -99,6 +100,7 @@ void addServeCommand(CLI::App& app) {
   sub->add_option("--port", args->port, "TCP port (0: any free port)")->check(CLI::Range(0, 65535));
   sub->add_option("--bind", args->bind, "listen address (default 127.0.0.1; others need a viewer token)");
   sub->add_option("--record", args->record, "record the source into this folder from the start");
+  sub->add_option("--targets", args->targets, "biofeedback target set file (docs/biofeedback.md)");
   sub->add_option("--web-root", args->web_root, "folder of the built web client (default web-client/dist)");
   sub->callback([args] { runServe(*args); });
 }

@@ -20,6 +20,8 @@
 #include "server/daemon/layout_files.hpp"
 #include "server/daemon/sim_generator.hpp"
 #include "server/daemon/stages/stage_pipeline.hpp"
+#include "server/daemon/stages/targets_stage.hpp"
+#include "server/core/targets/target_set_json.hpp"
 #include "server/daemon/wire_poses.hpp"
 #include "server/hub/prometheus_text.hpp"
 #include "server/log/log.hpp"
@@ -108,6 +110,13 @@ Daemon::Daemon(DaemonConfig config, std::unique_ptr<FrameProcessor> processor)
   names_ = std::move(names);
   bvh_layout_.rate_hz = rateHz();
   wall_minus_steady_s_ = wallS() - double(steadyNs()) * 1e-9;
+  if (!config_.targets.empty()) {
+    TargetsStage* targets = processor_->targets();
+    if (!targets) throw std::runtime_error("targets: this pipeline has no targets stage");
+    core::TargetSet set = core::targetSetFromJson(readFile(config_.targets, "targets"), config_.targets);
+    targets->loadTrajectories(set, std::filesystem::path(config_.targets).parent_path().string());
+    targets->setTargets(std::move(set));
+  }
   HubOptions hub_options = hubOptions(config_, rateHz());
   commands_enabled_ = !hub_options.tokens.commandsDisabled();
   hub_ = std::make_unique<Hub>(std::move(hub_options), *this);
@@ -259,6 +268,17 @@ void Daemon::publish(const protocol::Frame& frame, PipelineFrame& processed) {
       out->bvh_line.pop_back();
   }
   out->mesh = std::move(processed.mesh);
+  out->targets_message = std::move(processed.targets_message);
+  if (!processed.target_set_message.empty())
+    out->target_set_message = std::make_shared<const std::string>(std::move(processed.target_set_message));
+  out->target_events = std::move(processed.target_events);
+  processed.target_events.clear();
+  if (out->target_set_message || !out->target_events.empty()) {
+    std::vector<std::string> lines;
+    if (out->target_set_message) lines.push_back(*out->target_set_message);
+    lines.insert(lines.end(), out->target_events.begin(), out->target_events.end());
+    logTargets(lines);
+  }
   if (!processed.palate_message.empty())
     out->palate_message = std::make_shared<const std::string>(std::move(processed.palate_message));
   solver_failures_.fetch_add(static_cast<std::uint64_t>(processed.solver_failures));
@@ -302,6 +322,7 @@ nlohmann::json Daemon::session() {
   if (replay_duration_s_) s.replay = protocol::ReplayInfo{*replay_duration_s_, true};
   s.rig = processor_->rigInfo();
   s.live_palate = processor_->livePalate();
+  s.targets = processor_->targets() != nullptr;
   nlohmann::json hello = protocol::makeHello(s);
   hello["coordinates"] = toString(config_.pipeline.coordinates);
   hello["layout"] = layout_.name;
@@ -358,6 +379,7 @@ nlohmann::json Daemon::status() {
                                           std::fmod(last_t_device_s_.load(), *replay_duration_s_), *replay_duration_s_};
   nlohmann::json j = protocol::makeStatus(s);
   if (rec && !rec->error().empty()) j["recording"]["error"] = rec->error();  // e.g. disk full, names the file
+  if (TargetsStage* targets = processor_->targets()) j["targets"] = nlohmann::json::parse(targets->summaryJson());
   return j;
 }
 
@@ -486,8 +508,70 @@ CommandOutcome Daemon::command(const protocol::CommandRequest& cmd) {
         return failure(ErrorCode::Unavailable, "capture_bind_pose: no rig is loaded");
       ok.result = {{"samples", cmd.samples}};
       return ok;
+    case CommandName::SetTargets:
+    case CommandName::TargetsStart:
+    case CommandName::TargetsPause:
+    case CommandName::TargetsResume:
+    case CommandName::TargetsStop: return targetsCommand(cmd);
   }
   return failure(ErrorCode::BadMessage, "unknown command");
+}
+
+CommandOutcome Daemon::targetsCommand(const protocol::CommandRequest& cmd) {
+  using protocol::CommandName;
+  TargetsStage* targets = processor_->targets();
+  const char* what = protocol::toString(cmd.name);
+  if (!targets) return failure(protocol::ErrorCode::Unavailable, std::string(what) + ": this server scores no targets");
+  CommandOutcome ok;
+  if (cmd.name == CommandName::SetTargets) {
+    if (cmd.target_set_json.empty()) {
+      targets->setTargets(std::nullopt);
+      ok.result = {{"targets", 0}};
+      return ok;
+    }
+    try {
+      core::TargetSet set = core::targetSetFromJson(cmd.target_set_json, "targets message");
+      // A client names recordings below the recording folder only (as record_start's dir).
+      for (const core::Target& t : set.targets)
+        if (t.trajectory) {
+          const std::filesystem::path rel(t.trajectory->file);
+          bool safe = rel.is_relative() && !rel.empty();
+          for (const auto& part : rel) safe = safe && part != "..";
+          if (!safe)
+            return failure(protocol::ErrorCode::BadMessage,
+                           "targets: a path's 'file' must be relative to recording.dir, without '..'");
+        }
+      targets->loadTrajectories(set, config_.recording.dir);
+      const std::size_t n = set.targets.size();
+      targets->setTargets(std::move(set));
+      ok.result = {{"targets", n}};
+      return ok;
+    } catch (const std::exception& e) {  // TargetSetError names the field; FormatError the file
+      return failure(protocol::ErrorCode::BadMessage, std::string("targets: ") + e.what());
+    }
+  }
+  static const std::pair<CommandName, TargetControl> kControl[] = {{CommandName::TargetsStart, TargetControl::Start},
+                                                                   {CommandName::TargetsPause, TargetControl::Pause},
+                                                                   {CommandName::TargetsResume, TargetControl::Resume},
+                                                                   {CommandName::TargetsStop, TargetControl::Stop}};
+  for (const auto& [name, control] : kControl)
+    if (cmd.name == name) {
+      std::string why;
+      if (!targets->control(control, why)) return failure(protocol::ErrorCode::Unavailable, std::string(what) + ": " + why);
+      ok.result = nlohmann::json::parse(targets->summaryJson());
+      return ok;
+    }
+  return failure(protocol::ErrorCode::BadMessage, "unknown command");
+}
+
+void Daemon::logTargets(const std::vector<std::string>& lines) {
+  std::shared_ptr<TargetLog> log;
+  {
+    std::lock_guard<std::mutex> lock(target_log_mutex_);
+    log = target_log_;
+  }
+  if (log)
+    for (const std::string& l : lines) log->append(l);
 }
 
 std::string Daemon::recordingRelative(const std::filesystem::path& path) const {
@@ -531,6 +615,14 @@ CommandOutcome Daemon::startRecording(const std::string& sub_dir) {
     return failure(protocol::ErrorCode::Unavailable, std::string("record_start: ") + e.what());
   }
   {
+    // The log starts with the set in force (events follow as they happen).
+    auto log = std::make_shared<TargetLog>(rec->stemPath().string() + ".targets.jsonl");
+    if (TargetsStage* targets = processor_->targets())
+      if (const std::string set = targets->setMessage(); !set.empty()) log->append(set);
+    std::lock_guard<std::mutex> lock(target_log_mutex_);
+    target_log_ = std::move(log);
+  }
+  {
     std::lock_guard<std::mutex> lock(recorder_mutex_);
     recorder_ = rec;
   }
@@ -547,6 +639,12 @@ CommandOutcome Daemon::stopRecording() {
     std::lock_guard<std::mutex> lock(recorder_mutex_);
     rec.swap(recorder_);
   }
+  std::shared_ptr<TargetLog> log;
+  {
+    std::lock_guard<std::mutex> lock(target_log_mutex_);
+    log.swap(target_log_);
+  }
+  if (log) log->stop();
   CommandOutcome ok;
   if (!rec) return ok;
   rec->stop();  // drains, writes, fsyncs, final sidecar

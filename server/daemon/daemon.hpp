@@ -25,6 +25,7 @@
 #include "server/hub/hub.hpp"
 #include "server/pipeline/frame_queue.hpp"
 #include "server/pipeline/recorder.hpp"
+#include "server/pipeline/target_log.hpp"
 
 namespace emalive::server {
 
@@ -97,6 +98,12 @@ class Daemon : public HubHandler, private drivers::FrameSink {
   std::mutex recorder_mutex_;  // guards recorder_ (held only to copy the pointer or push)
   std::shared_ptr<Recorder> recorder_;
   std::shared_ptr<Recorder> currentRecorder();  // a copy of recorder_, taken under its mutex
+  // The biofeedback log of the current recording (NNNN.targets.jsonl); its own mutex, so the
+  // processing thread never waits for the source thread's recorder pushes.
+  std::mutex target_log_mutex_;
+  std::shared_ptr<TargetLog> target_log_;
+  void logTargets(const std::vector<std::string>& lines);
+  CommandOutcome targetsCommand(const protocol::CommandRequest& cmd);
   std::mutex record_command_mutex_;  // serialises start/stop of recordings
 
   std::atomic<std::uint64_t> processed_{0}, solver_failures_{0};

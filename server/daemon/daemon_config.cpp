@@ -219,6 +219,7 @@ DaemonConfig parseDaemonConfig(const json& j, const std::string& file) {
   });
   top.object("stream", [&](ObjectReader& r) { r.integer("mesh_keyframe_interval", c.stream.mesh_keyframe_interval); });
   top.string("rig", c.rig);
+  top.string("targets", c.targets);
   top.finish();
   c.validate(file);
   return c;
@@ -268,7 +269,8 @@ json toJson(const DaemonConfig& c) {
           {"recording", {{"dir", c.recording.dir}, {"start", c.recording.start}, {"sync_interval_ms", c.recording.sync_interval_ms}}},
           {"health", {{"max_frame_age_s", c.health.max_frame_age_s}, {"max_solver_failure_rate", c.health.max_solver_failure_rate}}},
           {"stream", {{"mesh_keyframe_interval", c.stream.mesh_keyframe_interval}}},
-          {"rig", c.rig}};
+          {"rig", c.rig},
+          {"targets", c.targets}};
 }
 
 std::filesystem::path resolveWebRoot(const DaemonConfig& c) {

@@ -71,6 +71,7 @@ struct DaemonConfig {
   std::string source = "replay:builtin?loop=1";  // a source URI (drivers/source_uri.hpp); builtin = the demo session
   std::string layout = "mngu0";                  // sensor layout name or file
   std::string rig = "demo";  // "demo": the built-in mngu0 demo rig (head coordinates); "": none; else a rig file
+  std::string targets;       // a biofeedback target set file (docs/biofeedback.md); "": none at start
 
   HttpConfig http;
   AccessTokens security;    // section "security" (server/hub/hub_types.hpp)

@@ -15,6 +15,8 @@
 
 namespace emalive::server {
 
+class TargetsStage;
+
 // A stage's name and its latency histogram (owned by the processor; read from any thread).
 struct StageLatency {
   std::string stage;
@@ -39,6 +41,8 @@ class FrameProcessor {
   virtual bool livePalate() const { return false; }
   // Any thread: re-bind the rig to the next `samples` frames. False without a rig.
   virtual bool requestBindPose(int /*samples*/) { return false; }
+  // The biofeedback targets stage (docs/biofeedback.md); null for a processor without one.
+  virtual TargetsStage* targets() { return nullptr; }
   // The stages in processing order with their latencies (empty for a processor without stages).
   virtual std::vector<StageLatency> stageLatencies() const { return {}; }
 };

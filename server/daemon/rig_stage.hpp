@@ -61,6 +61,8 @@ class RigStage : public Stage {
 
   // GET /api/mesh body (rest pose, head frame, mm). Immutable after construction.
   const std::string& topologyJson() const { return topology_; }
+  // The rest tongue's triangles (the mesh stream's topology). Immutable after construction.
+  const Eigen::Matrix3Xi& tongueTriangles() const { return rig_.tongueRest().triangles; }
   protocol::RigInfo info() const;
 
  private:

@@ -117,6 +117,7 @@ struct Hub::Impl {
   HubCounters counters;
   LatencyStats send_latency, total_latency;
   std::shared_ptr<const std::string> latest_palate;  // network thread only
+  std::shared_ptr<const std::string> latest_target_set;  // network thread only
 
   // ---- setup -------------------------------------------------------------------------------
   void start() {
@@ -532,6 +533,7 @@ struct Hub::Impl {
       else sendText(c, header);
     }
     if (s.palate && latest_palate) sendText(c, *latest_palate);
+    if (s.targets && latest_target_set) sendText(c, *latest_target_set);
   }
 
   void command(Client& c, const protocol::CommandRequest& cmd) {
@@ -560,7 +562,11 @@ struct Hub::Impl {
     CommandOutcome out = handler.command(cmd);
     if (out.ok) sendText(c, protocol::makeAck(cmd.id, out.result));
     else sendText(c, protocol::makeNack(cmd.id, out.code, out.error));
-    if (cmd.name == protocol::CommandName::RecordStart || cmd.name == protocol::CommandName::RecordStop)
+    // Commands that change what the status says: everyone subscribed to it hears at once.
+    using protocol::CommandName;
+    if (cmd.name == CommandName::RecordStart || cmd.name == CommandName::RecordStop || cmd.name == CommandName::SetTargets ||
+        cmd.name == CommandName::TargetsStart || cmd.name == CommandName::TargetsPause ||
+        cmd.name == CommandName::TargetsResume || cmd.name == CommandName::TargetsStop)
       broadcastStatus();
   }
 
@@ -610,7 +616,7 @@ struct Hub::Impl {
   }
 
   bool wantsFrames(const Client& c) const {
-    return c.subscribed && !c.closing && (c.sub.coils || c.sub.bvh || (c.sub.mesh && c.mesh_encoder));
+    return c.subscribed && !c.closing && (c.sub.coils || c.sub.bvh || c.sub.targets || (c.sub.mesh && c.mesh_encoder));
   }
 
   void fanOut(const std::shared_ptr<const PublishedFrame>& frame) {
@@ -621,6 +627,16 @@ struct Hub::Impl {
       for (auto& [h, c] : clients)
         if (c.subscribed && c.sub.palate && !c.closing) sendText(c, *latest_palate);
     }
+    if (frame->target_set_message) {
+      latest_target_set = frame->target_set_message;
+      for (auto& [h, c] : clients)
+        if (c.subscribed && c.sub.targets && !c.closing) sendText(c, *latest_target_set);
+    }
+    // Events bypass the slot and the decimation: a client that skips frames still gets each one.
+    if (!frame->target_events.empty())
+      for (auto& [h, c] : clients)
+        if (c.subscribed && c.sub.targets && !c.closing)
+          for (const std::string& e : frame->target_events) sendText(c, e);
     for (auto& [h, c] : clients) {
       if (!wantsFrames(c)) continue;
       if (c.decimation_count++ % c.decimation != 0) continue;
@@ -667,6 +683,7 @@ struct Hub::Impl {
       }
     }
     if (c.sub.bvh && !f.bvh_line.empty()) send(c, f.bvh_line.data(), f.bvh_line.size(), Op::text);
+    if (c.sub.targets && !f.targets_message.empty()) send(c, f.targets_message.data(), f.targets_message.size(), Op::text);
     if (c.sub.mesh && c.mesh_encoder && f.mesh) {
       protocol::FrameTimes times = f.times;
       times.t_sent_s = t_sent;

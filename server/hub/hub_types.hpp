@@ -64,6 +64,12 @@ struct PublishedFrame {
   // A new live palate estimate (the `palate` text message), at most about once a second;
   // empty on most frames. The hub keeps the latest for clients that subscribe later.
   std::shared_ptr<const std::string> palate_message;
+  // Biofeedback (docs/biofeedback.md), to `targets` subscribers: the per-frame scores (at the
+  // subscriber's rate, empty without a target set), the events this frame caused (every one,
+  // never decimated) and a new target set (kept for clients that subscribe later).
+  std::string targets_message;
+  std::vector<std::string> target_events;
+  std::shared_ptr<const std::string> target_set_message;
 };
 
 struct CommandOutcome {

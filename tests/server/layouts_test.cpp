@@ -61,7 +61,7 @@ TEST(ShippedLayouts, EachBuildsTheFullPipelineWithTheDefaultRig) {
     StagePipeline p(l, o);
     EXPECT_NE(p.rig(), nullptr) << name;
     const auto stages = p.stageNames();
-    EXPECT_EQ(stages, (std::vector<std::string>{"solve", "poses", "head", "rig", "palate"})) << name;
+    EXPECT_EQ(stages, (std::vector<std::string>{"solve", "poses", "head", "rig", "palate", "targets"})) << name;
   }
 }
 

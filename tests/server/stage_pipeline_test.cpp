@@ -116,17 +116,17 @@ void setPose(protocol::Frame& f, int c, const Eigen::Vector3d& p, const Eigen::Q
 TEST(StagePipeline, TheStageListFollowsTheConfiguration) {
   PipelineOptions o;
   o.rig = false;
-  EXPECT_EQ(StagePipeline(mngu0(), o).stageNames(), (std::vector<std::string>{"solve", "poses", "head", "palate"}));
+  EXPECT_EQ(StagePipeline(mngu0(), o).stageNames(), (std::vector<std::string>{"solve", "poses", "head", "palate", "targets"}));
   o.head_frame = false;
   o.solve = false;
-  EXPECT_EQ(StagePipeline(mngu0(), o).stageNames(), (std::vector<std::string>{"poses"}));
+  EXPECT_EQ(StagePipeline(mngu0(), o).stageNames(), (std::vector<std::string>{"poses", "targets"}));
   o.head_frame = true;
   o.rig = true;
   o.live_palate = false;
   StagePipeline p(mngu0(), o);
-  EXPECT_EQ(p.stageNames(), (std::vector<std::string>{"poses", "head", "rig"}));
+  EXPECT_EQ(p.stageNames(), (std::vector<std::string>{"poses", "head", "rig", "targets"}));
   const auto lat = p.stageLatencies();
-  ASSERT_EQ(lat.size(), 3u);
+  ASSERT_EQ(lat.size(), 4u);
   EXPECT_EQ(lat[1].stage, "head");
 }
 

@@ -48,6 +48,12 @@ struct PipelineFrame {
   int solver_failures = 0;                 // channels with valid input but no pose
   std::shared_ptr<protocol::MeshFrame> mesh;  // null without a rig
   std::string palate_message;              // a new live palate estimate (about 1 Hz), else empty
+  // Stage "targets" (docs/biofeedback.md): this frame's `targets` message (empty without a target
+  // set), the `target_event` messages it caused, and a new `target_set` message when the set or
+  // its sequence state changed.
+  std::string targets_message;
+  std::vector<std::string> target_events;
+  std::string target_set_message;
 };
 
 // One step of processing. The processing thread is the only caller: no locking needed.

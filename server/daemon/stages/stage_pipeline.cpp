@@ -9,6 +9,7 @@
 #include "server/daemon/stages/device_pose_stage.hpp"
 #include "server/daemon/stages/head_stage.hpp"
 #include "server/daemon/stages/solve_stage.hpp"
+#include "server/daemon/stages/targets_stage.hpp"
 
 namespace emalive::server {
 
@@ -29,6 +30,10 @@ StagePipeline::StagePipeline(const core::SensorLayout& layout, const PipelineOpt
       add(std::move(palate));
     }
   }
+  // Last: it scores the poses (and the mesh) the clients get.
+  auto targets = std::make_unique<TargetsStage>(layout, rig_ ? &rig_->tongueTriangles() : nullptr);
+  targets_ = targets.get();
+  add(std::move(targets));
 }
 
 StagePipeline::~StagePipeline() = default;
@@ -47,6 +52,9 @@ void StagePipeline::process(const protocol::Frame& frame, PipelineFrame& out) {
   out.solver_inputs = 0;
   out.mesh.reset();
   out.palate_message.clear();
+  out.targets_message.clear();
+  out.target_events.clear();
+  out.target_set_message.clear();
   for (TimedStage& s : stages_) {
     if (!s.stage->runsOn(frame)) continue;
     const std::int64_t t0 = drivers::steadyNowNs();

@@ -7,6 +7,7 @@
 //   head    -> head frame (reference coils or a 6-DOF reference)  coordinates "head"
 //   rig     tongue and jaw mesh from the head-frame coils         with a rig
 //   palate  live palate estimate from the tongue coils            head frame, tongue coils
+//   targets biofeedback target scores and events                  always (idle without a set)
 #include <memory>
 #include <optional>
 #include <string>
@@ -24,6 +25,7 @@ namespace emalive::server {
 
 class RigStage;
 class LivePalateStage;
+class TargetsStage;
 
 struct PipelineOptions {
   core::SolverOptions solver;
@@ -59,6 +61,7 @@ class StagePipeline : public FrameProcessor {
   // The stage names in processing order.
   std::vector<std::string> stageNames() const;
   RigStage* rig() { return rig_; }
+  TargetsStage* targets() override { return targets_; }
 
  private:
   struct TimedStage {
@@ -71,6 +74,7 @@ class StagePipeline : public FrameProcessor {
   std::vector<TimedStage> stages_;
   RigStage* rig_ = nullptr;              // in stages_, when there is a rig
   LivePalateStage* palate_ = nullptr;    // in stages_
+  TargetsStage* targets_ = nullptr;      // in stages_ (always there)
   int debug_delay_us_ = 0;
 };
 
