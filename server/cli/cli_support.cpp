@@ -47,6 +47,7 @@ int runCli(int argc, char** argv) {
   addServeCommand(app);
   addAnimateCommand(app);
   addRegisterCommand(app);
+  addTargetsReportCommand(app);
   addLogLevelOption(app);
   for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) addLogLevelOption(*sub);
 

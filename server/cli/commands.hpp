@@ -18,5 +18,6 @@ void addFakeDeviceCommand(CLI::App& app);  // play a session over the device lin
 void addServeCommand(CLI::App& app);       // the daemon
 void addAnimateCommand(CLI::App& app);     // render a session through the rig
 void addRegisterCommand(CLI::App& app);    // place a speaker's scans in the head frame
+void addTargetsReportCommand(CLI::App& app);  // summarise a biofeedback log
 
 }  // namespace emalive::cli

@@ -20,6 +20,8 @@ target_sources(emalive_cli_lib PRIVATE
   cmd_register.cpp
   register_rig.cpp
   register_session.cpp
+  cmd_targets_report.cpp
+  targets_report.cpp
 )
 # `emalive animate`: session input, rig, output (docs/animate.md).
 target_sources(emalive_cli_lib PRIVATE

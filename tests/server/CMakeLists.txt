@@ -70,3 +70,12 @@ if(EXISTS /usr/bin/python3)
                    ${EMALIVE_SHARED_DATA_DIR}/ag501-greek/0021.pos)
   set_tests_properties(server.network_devices PROPERTIES LABELS threaded TIMEOUT 180 SKIP_RETURN_CODE 77)
 endif()
+
+# Biofeedback targets over the protocol against serve on the built-in replay (recorder on):
+# events equal the rules applied to the streamed coils, sequences, the log, targets-report,
+# refused sets and the control token (docs/biofeedback.md).
+if(EXISTS /usr/bin/python3)
+  add_test(NAME server.targets
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/serve_targets.py $<TARGET_FILE:emalive>)
+  set_tests_properties(server.targets PROPERTIES LABELS threaded TIMEOUT 180 SKIP_RETURN_CODE 77)
+endif()
