@@ -46,6 +46,8 @@ TongueCollider::TongueCollider(const TriMesh& tongue, SignedDistanceField head_f
   buildCsr(n, faces, face_start_, face_);
   push_.assign(n, 0.0f);
   disp_.assign(n, Eigen::Vector3f::Zero());
+  own_disp_.assign(n, Eigen::Vector3f::Zero());
+  target_.assign(n, 0.0f);
   own_.assign(n, 0);
   mark_.assign(n, 0);
   margin_.assign(n, static_cast<float>(settings_.margin_mm));
@@ -79,6 +81,17 @@ TongueCollider::TongueCollider(const TriMesh& tongue, SignedDistanceField head_f
   face_mark_.assign(triangles_.cols(), 0);
   face_before_.assign(triangles_.cols(), Eigen::Vector3f::Zero());
   face_after_.assign(triangles_.cols(), Eigen::Vector3f::Zero());
+}
+
+void TongueCollider::reach(const Eigen::Vector3f& p, float target, int steps, const Eigen::Matrix3f& R_mh,
+                           const Eigen::Vector3f& t_mh, const Eigen::Matrix3f& R_hm,
+                           Eigen::Vector3f& disp) const {
+  for (int step = 0; step < steps; ++step) {
+    float d1;
+    Eigen::Vector3f dir1;
+    if (!lookup(p + disp, R_mh, t_mh, R_hm, d1, dir1) || d1 >= target - 0.02f) break;
+    disp += (target - d1) * dir1;
+  }
 }
 
 float TongueCollider::clampedPush(float d, float m, float w) const {
@@ -142,13 +155,9 @@ CollisionStats TongueCollider::apply(const Eigen::Isometry3d& T_head_mandible,
     stats.max_penetration_mm = std::max(stats.max_penetration_mm, std::min(0.0f, margin_[v]) - d);
     const float target = d + a;
     Eigen::Vector3f disp = a * dir;
-    for (int step = 1; step < kSteps; ++step) {
-      float d1;
-      Eigen::Vector3f dir1;
-      if (!lookup(pos.col(v) + disp, R_mh, t_mh, R_hm, d1, dir1) || d1 >= target - 0.02f) break;
-      disp += (target - d1) * dir1;
-    }
-    disp_[v] = disp, push_[v] = disp.norm(), own_[v] = 1;
+    reach(pos.col(v), target, kSteps - 1, R_mh, t_mh, R_hm, disp);
+    disp_[v] = disp, own_disp_[v] = disp, push_[v] = disp.norm(), own_[v] = push_[v] > 0.0f;
+    target_[v] = target;
     frontier_.push_back(v);
   }
   stats.pushed_vertices = static_cast<int>(frontier_.size());
@@ -161,14 +170,28 @@ CollisionStats TongueCollider::apply(const Eigen::Isometry3d& T_head_mandible,
   for (int r = 0; r < settings_.rings && decay > 0.0f; ++r) {
     next_.clear();
     for (int v : frontier_) {
-      const float carried = decay * push_[v];
+      if (decay * push_[v] <= 0.0f) continue;
+      const Eigen::Vector3f carried = decay * disp_[v];
       for (int k = ring_start_[v]; k < ring_start_[v + 1]; ++k) {
         const int u = ring_[k];
-        if (carried <= push_[u]) continue;
-        // A contact vertex keeps its own direction (only its amount rises); others take the
-        // pusher's displacement, scaled.
-        disp_[u] = own_[u] ? Eigen::Vector3f(disp_[u] * (carried / push_[u])) : Eigen::Vector3f(decay * disp_[v]);
-        push_[u] = carried;
+        // Without a contact of its own, u would move by exactly decay × push_[v]: skip early.
+        if (!own_[u] && decay * push_[v] <= push_[u]) continue;
+        // u takes the pusher's displacement, scaled; a contact vertex plus the shortfall of its
+        // own step-2 push along its own direction (the nearest displacement meeting both).
+        // Scaling u's own displacement up instead moves it along a direction that can differ
+        // much from its neighbour's (round a sheet's rim, over a ridge): the step between the
+        // two then grows with the carried amount, beyond the hard projection's.
+        Eigen::Vector3f next = carried;
+        if (own_[u]) {
+          const float own = own_disp_[u].norm();
+          const Eigen::Vector3f dir = own_disp_[u] / own;
+          next += std::max(0.0f, own - carried.dot(dir)) * dir;
+        }
+        const float amount = next.norm();
+        if (amount <= push_[u]) continue;
+        disp_[u] = next;
+        push_[u] = amount;
+        if (own_[u]) own_[u] = 2;
         if (!(mark_[u] & 1)) {
           mark_[u] = 1;
           moved_.push_back(u);
@@ -178,6 +201,11 @@ CollisionStats TongueCollider::apply(const Eigen::Isometry3d& T_head_mandible,
     }
     std::swap(frontier_, next_);
   }
+  // A contact vertex that follows a neighbour meets its own push only to first order at its
+  // skinned place; moved sideways it may meet another part of the surface (a tooth beside the
+  // ridge): re-sampled where it goes, it is stepped on to its target distance like in step 2.
+  for (int v : moved_)
+    if (own_[v] == 2) reach(pos.col(v), target_[v], kSteps, R_mh, t_mh, R_hm, disp_[v]);
   for (int v : moved_) pos.col(v) += disp_[v];
   stats.moved_vertices = static_cast<int>(moved_.size());
 
@@ -221,7 +249,7 @@ CollisionStats TongueCollider::apply(const Eigen::Isometry3d& T_head_mandible,
   // Reset the scratch over what was touched.
   for (int v : normal_set_) mark_[v] = 0;
   for (int t : face_set_) face_mark_[t] = 0;
-  for (int v : moved_) push_[v] = 0.0f, disp_[v].setZero(), own_[v] = 0, mark_[v] = 0;
+  for (int v : moved_) push_[v] = 0.0f, disp_[v].setZero(), own_disp_[v].setZero(), own_[v] = 0, mark_[v] = 0;
   return stats;
 }
 

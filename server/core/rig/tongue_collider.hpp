@@ -19,12 +19,18 @@
 //     a medial axis) one gradient step can fall short: up to 3 more re-samples at the moved
 //     point step on towards the same target distance d' = f(d). Penetrating vertices end at
 //     least at the margin (to the field's accuracy).
-//  3. Propagation: `rings` passes carry decay × the push of a vertex to its 1-ring neighbours
-//     when that is larger than their own push (a max, so a contact vertex is never pushed less
-//     than step 2 requires, along its own direction). A vertex with no push of its own takes its
-//     pusher's displacement, scaled by the decay. This
-//     spreads a deep contact over a few rings with geometrically decaying displacement, the way
-//     soft tissue yields, so neighbours of a strongly pushed vertex do not shear against it.
+//  3. Propagation: `rings` passes carry decay × the displacement of a vertex to its 1-ring
+//     neighbours when that moves them farther than their current displacement (a max). A vertex
+//     with no push of its own takes the carried displacement; a contact vertex takes it plus
+//     whatever it lacks of its own step-2 push along its own direction (the nearest displacement
+//     meeting both), so it is never pushed less than step 2 requires, along its own direction,
+//     and otherwise moves with its neighbour: where the push direction turns fast between
+//     neighbours (round a sheet's rim, over a ridge) scaling a vertex's own displacement instead
+//     would part them by more than the hard projection does. Moved so, a contact vertex meets
+//     its own push only to first order; it is re-sampled where it goes and stepped on to its
+//     step-2 target distance (up to 4 re-samples, as in step 2). This spreads a deep contact
+//     over a few rings with geometrically decaying displacement, the way soft tissue yields, so
+//     neighbours of a strongly pushed vertex do not shear against it.
 //  4. Normals of the moved vertices and of their 1-ring (whose faces changed) are corrected by
 //     the change of their area-weighted face normal: n' = normalise(n_skin + n̂_after − n̂_before).
 //     Untouched vertices keep the skinned normal exactly; on a smooth surface the correction
@@ -84,6 +90,10 @@ class TongueCollider {
   bool lookup(const Eigen::Vector3f& p, const Eigen::Matrix3f& R_mh, const Eigen::Vector3f& t_mh,
               const Eigen::Matrix3f& R_hm, float& d, Eigen::Vector3f& dir) const;
   float clampedPush(float d, float margin, float falloff) const;
+  // Up to `steps` re-samples at p + disp, each stepping disp on along the gradient towards the
+  // signed distance `target`.
+  void reach(const Eigen::Vector3f& p, float target, int steps, const Eigen::Matrix3f& R_mh,
+             const Eigen::Vector3f& t_mh, const Eigen::Matrix3f& R_hm, Eigen::Vector3f& disp) const;
   // Area-weighted normal (edge cross product) of triangle t at the corrected positions, or
   // before the correction (moved corners minus their displacement).
   Eigen::Vector3f faceNormal(int t, const Eigen::Matrix3Xf& pos, bool before) const;
@@ -98,7 +108,9 @@ class TongueCollider {
   // Per-frame scratch, sized at set-up; reset after each frame over the touched entries only.
   std::vector<float> push_;               // |disp_| (mm) per vertex
   std::vector<Eigen::Vector3f> disp_;     // displacement per vertex
-  std::vector<char> own_;                 // vertex has its own contact (step 2)
+  std::vector<char> own_;                 // 1: own contact (step 2); 2: and it follows a neighbour
+  std::vector<Eigen::Vector3f> own_disp_;  // its step-2 displacement (the least it must move)
+  std::vector<float> target_;             // its step-2 target distance
   std::vector<char> mark_;                // 1 moved, 2 in the normal-update set
   std::vector<int> moved_, frontier_, next_, normal_set_;
   // Step-4 scratch per triangle: the faces of the normal-update set, each evaluated once.
