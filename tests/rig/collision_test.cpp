@@ -189,7 +189,8 @@ struct Demo {
   assets::DemoAssets a = assets::makeDemoAssets();
   ExactSolid maxilla{a.maxilla}, mandible{a.mandible};
   // Strict: every vertex is kept outside, also where the rest tongue already touches the teeth
-  // (the demo tongue does, between the molars). RestContactIsTheRestShape tests the default.
+  // (the demo tongue's sides lie within margin + falloff of the molars). RestContactIsTheRestShape
+  // tests the default.
   RigDescription collisionRig(double margin = 0.5, bool keep_rest_contact = false) const {
     RigDescription d = a.rig;
     d.collision.enabled = true;
@@ -203,8 +204,11 @@ Demo& demo() {
   return d;
 }
 
-// The demo tongue with its three coils raised by up_mm: the dorsum goes into the palate.
-Eigen::Matrix3Xd raised(const Rig& rig, double up_mm) {
+// The demo tongue with its three coils raised by up_mm: the dorsum goes into the palate. At
+// rest it lies within the dental arches and under the vault; kIntoPalateMm brings it 1–2 mm
+// into the vault (and round the sheet's posterior rim), a contact deeper than the falloff.
+constexpr double kIntoPalateMm = 10.0;
+Eigen::Matrix3Xd raised(const Rig& rig, double up_mm = kIntoPalateMm) {
   Eigen::Matrix3Xd c = rig.bindPose();
   for (int s = 0; s < 3; ++s) c(2, s) += up_mm;
   return c;
@@ -218,11 +222,11 @@ int countInside(const ExactSolid& solid, const Eigen::Matrix3Xf& pos, const Eige
 }
 
 // Vertices inside the maxilla or the (posed) mandible now that were outside both at rest.
-int countNewlyInside(const RigFrame& f) {
+int countNewlyInside(const RigFrame& f, const TriMesh& rest = demo().a.tongue) {
   Demo& dm = demo();
   int n = 0;
-  for (int v = 0; v < dm.a.tongue.vertexCount(); ++v) {
-    const Vector3d r = dm.a.tongue.positions_mm.col(v).cast<double>();
+  for (int v = 0; v < rest.vertexCount(); ++v) {
+    const Vector3d r = rest.positions_mm.col(v).cast<double>();
     const Vector3d p = f.tongue_pos_mm.col(v).cast<double>();
     const bool in_rest = dm.maxilla.inside(r) || dm.mandible.inside(r);
     const bool in_now = dm.maxilla.inside(p) || dm.mandible.inside(f.T_head_mandible.inverse() * p);
@@ -388,13 +392,40 @@ TEST(SignedDistanceField, RejectsBadSetUp) {
 
 // ---- the collider on the demo anatomy -----------------------------------------------------
 
+TEST(DemoAnatomy, RestTongueIsClearOfTheTeeth) {
+  // The rest demo tongue lies within the dental arches: no vertex inside the maxilla (upper
+  // teeth, ridge, palate) or the mandible (lower teeth, body). Its sides may touch the lingual
+  // faces of the molars (keep_rest_contact covers that), but must not sink into them: a vertex
+  // deep in a molar is pushed out of its far side by any distance-field collision.
+  Demo& dm = demo();
+  const TriMesh& t = dm.a.tongue;
+  int in_maxilla = 0, in_mandible = 0;
+  double deepest = 0.0, nearest = 1e9;
+  for (int v = 0; v < t.vertexCount(); ++v) {
+    const Vector3d p = t.positions_mm.col(v).cast<double>();
+    for (const ExactSolid* s : {&dm.maxilla, &dm.mandible}) {
+      const double d = s->distance(p, 10.0);
+      if (s->inside(p)) {
+        ++(s == &dm.maxilla ? in_maxilla : in_mandible);
+        deepest = std::max(deepest, d);
+      } else {
+        nearest = std::min(nearest, d);
+      }
+    }
+  }
+  std::printf("rest tongue: %d vertices inside the maxilla, %d inside the mandible, deepest %.2f mm, "
+              "nearest outside %.2f mm\n", in_maxilla, in_mandible, deepest, nearest);
+  EXPECT_EQ(in_maxilla, 0);
+  EXPECT_EQ(in_mandible, 0);
+}
+
 TEST(TongueCollision, TonguePushedIntoThePalateEndsOutsideEveryRigidMesh) {
   Demo& dm = demo();
   Rig free_rig(dm.a.rig, dm.a.tongue);
   Rig rig(dm.collisionRig(), dm.a.tongue, dm.a.maxilla, dm.a.mandible);
   ASSERT_NE(rig.collider(), nullptr);
   RigFrame before = free_rig.makeFrame(), after = rig.makeFrame();
-  const Eigen::Matrix3Xd c = raised(rig, 8.0);
+  const Eigen::Matrix3Xd c = raised(rig);
   free_rig.evaluate(c, before);
   rig.evaluate(c, after);
   const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
@@ -411,31 +442,43 @@ TEST(TongueCollision, TonguePushedIntoThePalateEndsOutsideEveryRigidMesh) {
 }
 
 TEST(TongueCollision, RestContactIsTheRestShape) {
-  // Default keep_rest_contact: at the bind pose the tongue is the rest mesh, although the demo
-  // tongue touches the molars there; raised into the palate it is still pushed out, and no
-  // vertex that was outside every rigid mesh at rest ends inside one.
+  // Default keep_rest_contact: at the bind pose the tongue is the rest mesh, although it touches
+  // the teeth there; raised into the palate it is still pushed out, and no vertex that was
+  // outside every rigid mesh at rest ends inside one. Both kinds of rest contact: the demo
+  // tongue, whose sides lie within margin + falloff of the molars, and the same tongue 20 %
+  // wider, sunk into them (as a registered scan may be).
   Demo& dm = demo();
-  Rig free_rig(dm.a.rig, dm.a.tongue);
-  Rig strict(dm.collisionRig(0.5, false), dm.a.tongue, dm.a.maxilla, dm.a.mandible);
-  Rig rig(dm.collisionRig(0.5, true), dm.a.tongue, dm.a.maxilla, dm.a.mandible);
-  RigFrame f0 = free_rig.makeFrame(), fs = strict.makeFrame(), fr = rig.makeFrame();
-  const Eigen::Matrix3Xd rest = rig.bindPose();
-  free_rig.evaluate(rest, f0);
-  strict.evaluate(rest, fs);
-  rig.evaluate(rest, fr);
+  TriMesh wide = dm.a.tongue;
+  wide.positions_mm.row(1) *= 1.2f;
   const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
-  ASSERT_GT(countInside(dm.mandible, f0.tongue_pos_mm, I) + countInside(dm.maxilla, f0.tongue_pos_mm, I), 0)
-      << "the demo tongue no longer touches the teeth at rest: this test proves nothing";
-  EXPECT_GT(fs.collision_pushed_vertices, 100);  // strict mode reshapes the rest tongue
-  EXPECT_LT((fr.tongue_pos_mm - f0.tongue_pos_mm).cwiseAbs().maxCoeff(), 1e-3f);
-  EXPECT_LT(fr.collision_max_penetration_mm, 1e-4f);
+  for (const TriMesh* tongue : {&dm.a.tongue, &wide}) {
+    const bool sunk = tongue == &wide;
+    SCOPED_TRACE(sunk ? "tongue sunk into the molars" : "demo tongue");
+    Rig free_rig(dm.a.rig, *tongue);
+    Rig strict(dm.collisionRig(0.5, false), *tongue, dm.a.maxilla, dm.a.mandible);
+    Rig rig(dm.collisionRig(0.5, true), *tongue, dm.a.maxilla, dm.a.mandible);
+    RigFrame f0 = free_rig.makeFrame(), fs = strict.makeFrame(), fr = rig.makeFrame();
+    const Eigen::Matrix3Xd rest = rig.bindPose();
+    free_rig.evaluate(rest, f0);
+    strict.evaluate(rest, fs);
+    rig.evaluate(rest, fr);
+    const int inside = countInside(dm.mandible, f0.tongue_pos_mm, I) + countInside(dm.maxilla, f0.tongue_pos_mm, I);
+    if (sunk)
+      EXPECT_GT(inside, 20) << "the widened tongue should be in the molars at rest";
+    else
+      EXPECT_EQ(inside, 0);
+    // Strict mode reshapes the rest tongue (else this test proves nothing).
+    EXPECT_GT(fs.collision_pushed_vertices, sunk ? 100 : 20);
+    EXPECT_LT((fr.tongue_pos_mm - f0.tongue_pos_mm).cwiseAbs().maxCoeff(), 1e-3f);
+    EXPECT_LT(fr.collision_max_penetration_mm, 1e-4f);
 
-  const Eigen::Matrix3Xd c = raised(rig, 8.0);
-  free_rig.evaluate(c, f0);
-  rig.evaluate(c, fr);
-  EXPECT_GT(countInside(dm.maxilla, f0.tongue_pos_mm, I), 50);
-  EXPECT_GT(fr.collision_pushed_vertices, 50);
-  EXPECT_EQ(countNewlyInside(fr), 0);
+    const Eigen::Matrix3Xd c = raised(rig);
+    free_rig.evaluate(c, f0);
+    rig.evaluate(c, fr);
+    EXPECT_GT(countInside(dm.maxilla, f0.tongue_pos_mm, I), 50);
+    EXPECT_GT(fr.collision_pushed_vertices, 50);
+    EXPECT_EQ(countNewlyInside(fr, *tongue), 0);
+  }
 }
 
 TEST(TongueCollision, VerticesFarFromTheRigidMeshesAreUnchangedBitForBit) {
@@ -444,7 +487,7 @@ TEST(TongueCollision, VerticesFarFromTheRigidMeshesAreUnchangedBitForBit) {
   Rig free_rig(dm.a.rig, dm.a.tongue);
   Rig rig(d, dm.a.tongue, dm.a.maxilla, dm.a.mandible);
   RigFrame before = free_rig.makeFrame(), after = rig.makeFrame();
-  const Eigen::Matrix3Xd c = raised(rig, 8.0);
+  const Eigen::Matrix3Xd c = raised(rig);
   free_rig.evaluate(c, before);
   rig.evaluate(c, after);
   // A vertex can move only if it is within margin + falloff of a mesh (+ the field's error), or
@@ -490,7 +533,7 @@ TEST(TongueCollision, NormalsFollowTheFaceNormalChangeFormula) {
   ASSERT_NE(rig.collider(), nullptr);
   TongueCollider col = *rig.collider();
   RigFrame f = free_rig.makeFrame();
-  free_rig.evaluate(raised(rig, 8.0), f);
+  free_rig.evaluate(raised(rig), f);
   Eigen::Matrix3Xf pos = f.tongue_pos_mm, nrm = f.tongue_normals;
   const CollisionStats s = col.apply(f.T_head_mandible, pos, nrm);
   ASSERT_GT(s.moved_vertices, 200);
@@ -531,40 +574,31 @@ TEST(TongueCollision, NormalsFollowTheFaceNormalChangeFormula) {
 TEST(TongueCollision, SmoothFalloffKeepsNeighboursTogether) {
   // The correction differs between two neighbours by much less than it moves them: the worst
   // relative displacement of an edge's ends, over the largest displacement of either end, is
-  // compared between the hard projection (no falloff, no propagation) and our default.
-  // Palate contact only: where the demo tongue is wider than the dental arches it is squeezed
-  // between upper and lower molars, and neighbours pushed apart by the two jaws part whatever
-  // the falloff.
+  // compared between the hard projection (no falloff, no propagation) and our default, over the
+  // whole tongue against both jaws. The raised tongue meets the vault and the palate sheet's
+  // posterior rim, where neighbours on either side of the rim are pushed in directions up to
+  // 90° apart (down, and back off the rim).
   Demo& dm = demo();
   Rig free_rig(dm.a.rig, dm.a.tongue);
-  RigDescription soft = dm.collisionRig();
-  soft.collision.mandible = false;
+  const RigDescription soft = dm.collisionRig();
   RigDescription hard = soft;
   hard.collision.falloff_mm = 0.0;
   hard.collision.rings = 0;
   Rig soft_rig(soft, dm.a.tongue, dm.a.maxilla, dm.a.mandible);
   Rig hard_rig(hard, dm.a.tongue, dm.a.maxilla, dm.a.mandible);
   RigFrame before = free_rig.makeFrame(), softf = soft_rig.makeFrame(), hardf = hard_rig.makeFrame();
-  const Eigen::Matrix3Xd c = raised(soft_rig, 8.0);
+  const Eigen::Matrix3Xd c = raised(soft_rig);
   free_rig.evaluate(c, before);
   soft_rig.evaluate(c, softf);
   hard_rig.evaluate(c, hardf);
-  // Over the palate vault (|y| < 15 mm): at the last molars the demo tongue's sides run
-  // deeper into the teeth than half a tooth's width, and a field pushes such vertices out of
-  // the far side (a thin-object limit of any distance-field collision, reported, not tested).
   auto worstJump = [&](const RigFrame& f, float& max_move) {
     const Eigen::Matrix3Xf delta = f.tongue_pos_mm - before.tongue_pos_mm;
-    auto vault = [&](int v) { return std::abs(before.tongue_pos_mm(1, v)) < 15.0f; };
-    max_move = 0;
-    for (int v = 0; v < delta.cols(); ++v)
-      if (vault(v)) max_move = std::max(max_move, delta.col(v).norm());
+    max_move = delta.colwise().norm().maxCoeff();
     float worst = 0;
     const Eigen::Matrix3Xi& tri = dm.a.tongue.triangles;
     for (int t = 0; t < tri.cols(); ++t)
-      for (int e = 0; e < 3; ++e) {
-        const int a = tri(e, t), b = tri((e + 1) % 3, t);
-        if (vault(a) && vault(b)) worst = std::max(worst, (delta.col(a) - delta.col(b)).norm());
-      }
+      for (int e = 0; e < 3; ++e)
+        worst = std::max(worst, (delta.col(tri(e, t)) - delta.col(tri((e + 1) % 3, t))).norm());
     return worst;
   };
   float soft_move, hard_move;
@@ -575,7 +609,8 @@ TEST(TongueCollision, SmoothFalloffKeepsNeighboursTogether) {
   // The smooth clamp and the propagation lower the worst step between neighbours below the hard
   // projection's, and below 0.6 × the largest push (decay 1/2 per ring at the rim of the moved
   // region; inside the contact patch the push is 1-Lipschitz in the penetration depth, which
-  // differs between neighbours by at most an edge's rise).
+  // differs between neighbours by at most an edge's rise; a contact vertex next to a deeper one
+  // follows it, as far as its own contact allows).
   EXPECT_LT(soft_jump, hard_jump);
   EXPECT_LT(soft_jump, 0.6f * soft_move);
 }
@@ -646,7 +681,7 @@ TEST(TongueCollision, RigWithoutCollisionReportsNothingAndMissingMeshIsAnError) 
   Rig rig(dm.a.rig, dm.a.tongue);
   EXPECT_EQ(rig.collider(), nullptr);
   RigFrame f = rig.makeFrame();
-  rig.evaluate(raised(rig, 8.0), f);
+  rig.evaluate(raised(rig), f);
   EXPECT_EQ(f.collision_pushed_vertices, 0);
   EXPECT_EQ(f.collision_max_penetration_mm, 0.0f);
   EXPECT_THROW(Rig(dm.collisionRig(), dm.a.tongue), RigError);
@@ -723,7 +758,7 @@ TEST(RigFileCollision, DefaultMngu0RigCollides) {
   Rig rig = io::makeRig(loaded, path.string());
   ASSERT_NE(rig.collider(), nullptr);
   RigFrame f = rig.makeFrame();
-  rig.evaluate(raised(rig, 8.0), f);
+  rig.evaluate(raised(rig), f);
   EXPECT_GT(f.collision_pushed_vertices, 0);
   // keep_rest_contact (the default): what touched the teeth at rest may stay, nothing new gets in.
   EXPECT_TRUE(loaded.file.rig.collision.keep_rest_contact);

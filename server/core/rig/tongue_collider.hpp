@@ -53,9 +53,10 @@ struct CollisionSettings {
   // Contact the rest tongue already has is the rest shape, not a collision: a vertex that lies
   // within margin + falloff of (or inside) a rigid mesh in the rest pose gets its own smaller
   // margin and falloff, so the rest pose is left exactly as it is; a vertex outside at rest is
-  // still never let in, one inside at rest is kept from going deeper. Real registrations (and the demo tongue between the
-  // molars) touch the teeth at rest; pushing them out at the bind pose would deform the rest
-  // shape and make the result jump with tiny coil changes. Off: every vertex keeps `margin`.
+  // still never let in, one inside at rest is kept from going deeper. Real registrations touch
+  // (or overlap) the teeth at rest, and the demo tongue's sides lie within 1.5 mm of the molars;
+  // pushing them out at the bind pose would deform the rest shape and make the result jump with
+  // tiny coil changes. Off: every vertex keeps `margin`.
   bool keep_rest_contact = true;
 };
 

@@ -73,7 +73,9 @@ Section tongueSection(double d_tip, double d_root) {
   Section s;
   s.half_width = (8.5 + 14.5 * body) * (0.82 + 0.18 * root);
   s.top = kDorsumOffsetMm * (0.75 + 0.25 * body);
-  s.bottom = (4.0 + 17.0 * smoothstep(0.0, 42.0, d_tip)) * (0.85 + 0.15 * root);
+  // Deep enough that the tongue, its sides narrowed to the room between the teeth
+  // (halfWidthWithinArches), keeps an adult volume (~41 cm³).
+  s.bottom = (4.0 + 22.0 * smoothstep(0.0, 42.0, d_tip)) * (0.85 + 0.15 * root);
   return s;
 }
 
@@ -81,8 +83,11 @@ Section tongueSection(double d_tip, double d_root) {
 // so that a deep section cannot fold over itself in the concave bend of the curve.
 const Vector3d kFanCentreMm(-14.0, 0.0, -30.0);
 
+double halfWidthWithinArches(double half_width, double x);
+
 // Ring of the section at frame f: dorsum offsets along f.up, underside offsets towards the fan
-// centre; scaled by `scale` about the section's centre (for the caps).
+// centre, lateral offsets kept within the dental arches at the vertex's place along x; scaled by
+// `scale` about the section's centre (for the caps).
 Ring tongueRing(const CurveFrame& f, const Section& s, double scale, int m) {
   const Vector3d to_fan = kFanCentreMm - f.p;
   const Vector3d down = to_fan.normalized();
@@ -92,11 +97,12 @@ Ring tongueRing(const CurveFrame& f, const Section& s, double scale, int m) {
   for (int k = 0; k < m; ++k) {
     const double a = 2.0 * kPi * k / m;
     const double c = std::cos(a), si = std::sin(a);
-    const double lat = s.half_width * signedPow(c, 0.8);
     // Dorsum: a gentle midline groove; underside: flatter.
     const double groove = 1.0 - 0.12 * std::exp(-std::pow(c / 0.25, 2));
     const Vector3d vert = si >= 0.0 ? Vector3d(s.top * groove * signedPow(si, 0.9) * f.up)
                                     : Vector3d(bottom * std::pow(-si, 0.6) * down);
+    const double lat = std::copysign(
+        halfWidthWithinArches(s.half_width * std::pow(std::abs(c), 0.8), f.p.x() + vert.x()), c);
     const Vector3d p = f.p + lat * f.lateral + vert;
     ring[k] = (centre + scale * (p - centre)).cast<float>();
   }
@@ -283,6 +289,45 @@ void addSweep(MeshBuilder& mb, const std::vector<Vector3d>& path,
 
 Arch upperArch() { return {-1.5, 44.0, 25.5}; }
 Arch lowerArch() { return {-4.5, 42.0, 23.5}; }
+
+// How far the teeth (and, under them, the mandible body) reach lingually from the arch curve at
+// arch parameter u: a front tooth's half-thickness plus its lingual lean, growing to a molar's
+// (half of 10–11 mm, plus the 0.8 mm lean of its gum end).
+double lingualReachMm(double u) { return 4.0 + 2.3 * smoothstep(0.3, 0.7, std::abs(u)); }
+
+// Half-width of the free space between the left and right teeth of `arch` at head-frame x: the
+// arch curve moved lingually by lingualReachMm. Behind the arch's end it runs on straight as far
+// as the last molar's distal face (kMolarPastArchEndMm further back), then opens by
+// kOpeningBehindMolars mm per mm, as the mandible body turns out towards the gonial angle (and
+// the maxilla ends); in front of the arch's lingual front it is 0.
+constexpr double kMolarPastArchEndMm = 5.0, kOpeningBehindMolars = 0.6;
+double lingualHalfWidthMm(const Arch& arch, double x) {
+  auto inner = [&](double u) -> Vector3d { return arch.point(u) - lingualReachMm(u) * arch.buccal(u); };
+  if (x >= inner(0.0).x()) return 0.0;
+  const Vector3d end = inner(1.0);
+  if (x <= end.x())
+    return end.y() + kOpeningBehindMolars * std::max(0.0, end.x() - kMolarPastArchEndMm - x);
+  double lo = 0.0, hi = 1.0;  // inner(u).x falls with u
+  for (int i = 0; i < 40; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (inner(mid).x() > x ? lo : hi) = mid;
+  }
+  return inner(0.5 * (lo + hi)).y();
+}
+
+// The tongue at rest lies inside both dental arches, kTeethClearanceMm off the lingual faces
+// of the teeth: its sides rest beside the molars, not in them (a tongue vertex deep in a tooth
+// is pushed out of the tooth's far side by any distance-field collision). A smooth (p-norm)
+// minimum of a vertex's own lateral offset and the room at its x, so that the sides stay free
+// of creases, the midline stays on it, and offsets well inside the room stay as they are.
+constexpr double kTeethClearanceMm = 0.75;
+double halfWidthWithinArches(double half_width, double x) {
+  const double room =
+      std::min(lingualHalfWidthMm(upperArch(), x), lingualHalfWidthMm(lowerArch(), x)) - kTeethClearanceMm;
+  if (room <= 0.0 || half_width <= 0.0) return 0.0;
+  constexpr double p = 8.0;
+  return half_width * room / std::pow(std::pow(half_width, p) + std::pow(room, p), 1.0 / p);
+}
 
 }  // namespace
 

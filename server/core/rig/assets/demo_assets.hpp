@@ -3,7 +3,8 @@
 // free to use, change and redistribute (config/assets/LICENSE). Head frame in mm: origin at the
 // upper incisor tip, x anterior, y left, z up.
 // - tongue: a flattened, tapered tube swept along the rig's bind curve (the curve runs ~5 mm
-//   under the dorsum), rounded tip cap, closed root; watertight, one vertex per ring slot.
+//   under the dorsum), rounded tip cap, closed root; watertight, one vertex per ring slot. Its
+//   sides are narrowed to the room between the teeth: at rest it lies within both dental arches.
 // - maxilla: upper dental arch (14 teeth), alveolar ridge and hard palate vault.
 // - mandible: lower dental arch (14 teeth) on a U-shaped mandible body with rami to the condyles.
 // - the default rig description: NURBS control points, T1/T2/T3 hooks, chain, envelopes, jaw
