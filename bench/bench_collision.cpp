@@ -1,7 +1,7 @@
 // The tongue collision pass alone (TongueCollider::apply on skinned positions and normals)
 // against the demo maxilla and mandible, for the demo tongue (~3 k vertices) and a ~10 k-vertex
 // tongue, without contact (tongue lowered clear of the palate and upper teeth, maxilla only:
-// only the per-vertex rejection runs) and with contact (coils raised 8 mm into the palate:
+// only the per-vertex rejection runs) and with contact (coils raised 10 mm into the palate:
 // push, propagation, normals). Also the whole Rig::evaluate with and without collision. Each
 // iteration restores the skinned frame first; `restore_only` measures that copy alone.
 // Run: build/bench/bench_collision [--benchmark_filter=...]
@@ -39,10 +39,11 @@ struct Scene {
   }
 };
 
-// Raised into the palate (both meshes) / lowered 7 mm against the maxilla only: the demo
-// tongue is wider than the lower arch and touches the lower molars in every pose, so "no
-// contact" leaves the mandible out; every vertex is still inside the maxilla's grid.
-constexpr double kContactMm = 8.0, kClearMm = -7.0;
+// Raised into the palate (both meshes; as far as tests/rig/collision_test.cpp raises the demo
+// tongue, which at rest lies within the dental arches) / lowered 7 mm against the maxilla only,
+// so that "no contact" cannot touch the lower teeth; every vertex is still inside the maxilla's
+// grid.
+constexpr double kContactMm = 10.0, kClearMm = -7.0;
 
 void collisionPass(benchmark::State& state, bool large, double raise_mm) {
   Scene sc(large, raise_mm, raise_mm > 0);

@@ -320,11 +320,15 @@ double lingualHalfWidthMm(const Arch& arch, double x) {
 // is pushed out of the tooth's far side by any distance-field collision). A smooth (p-norm)
 // minimum of a vertex's own lateral offset and the room at its x, so that the sides stay free
 // of creases, the midline stays on it, and offsets well inside the room stay as they are.
-constexpr double kTeethClearanceMm = 0.75;
+// The room closes at the arches' lingual front, but the tip (4 mm half-width there) lies below
+// the incisors' crowns and behind them, clear of them as it was: the room never pinches it below
+// kTipRoomMm (else vertices of the tip cap would merge on the midline).
+constexpr double kTeethClearanceMm = 0.75, kTipRoomMm = 5.0;
 double halfWidthWithinArches(double half_width, double x) {
-  const double room =
-      std::min(lingualHalfWidthMm(upperArch(), x), lingualHalfWidthMm(lowerArch(), x)) - kTeethClearanceMm;
-  if (room <= 0.0 || half_width <= 0.0) return 0.0;
+  const double room = std::max(
+      kTipRoomMm,
+      std::min(lingualHalfWidthMm(upperArch(), x), lingualHalfWidthMm(lowerArch(), x)) - kTeethClearanceMm);
+  if (half_width <= 0.0) return 0.0;
   constexpr double p = 8.0;
   return half_width * room / std::pow(std::pow(half_width, p) + std::pow(room, p), 1.0 / p);
 }
