@@ -193,12 +193,19 @@ CollisionStats TongueCollider::apply(const Eigen::Isometry3d& T_head_mandible,
         push_[u] = amount;
         if (own_[u]) own_[u] = 2;
         if (!(mark_[u] & 1)) {
-          mark_[u] = 1;
+          mark_[u] |= 1;
           moved_.push_back(u);
+        }
+        // Whatever moved farther carries on in the next pass: also a contact vertex (already
+        // moved in step 2) raised by its neighbour, else the vertices beyond it get only the
+        // decay of its own, smaller push and the step moves out to them.
+        if (!(mark_[u] & 4)) {
+          mark_[u] |= 4;
           next_.push_back(u);
         }
       }
     }
+    for (int u : next_) mark_[u] &= ~4;
     std::swap(frontier_, next_);
   }
   // A contact vertex that follows a neighbour meets its own push only to first order at its

@@ -28,7 +28,8 @@
 //     neighbours (round a sheet's rim, over a ridge) scaling a vertex's own displacement instead
 //     would part them by more than the hard projection does. Moved so, a contact vertex meets
 //     its own push only to first order; it is re-sampled where it goes and stepped on to its
-//     step-2 target distance (up to 4 re-samples, as in step 2). This spreads a deep contact
+//     step-2 target distance (up to 4 re-samples, as in step 2). Every vertex that moved
+//     farther in a pass, a contact vertex too, carries on in the next. This spreads a deep contact
 //     over a few rings with geometrically decaying displacement, the way soft tissue yields, so
 //     neighbours of a strongly pushed vertex do not shear against it.
 //  4. Normals of the moved vertices and of their 1-ring (whose faces changed) are corrected by
@@ -112,7 +113,7 @@ class TongueCollider {
   std::vector<char> own_;                 // 1: own contact (step 2); 2: and it follows a neighbour
   std::vector<Eigen::Vector3f> own_disp_;  // its step-2 displacement (the least it must move)
   std::vector<float> target_;             // its step-2 target distance
-  std::vector<char> mark_;                // 1 moved, 2 in the normal-update set
+  std::vector<char> mark_;                // 1 moved, 2 in the normal-update set, 4 in next_
   std::vector<int> moved_, frontier_, next_, normal_set_;
   // Step-4 scratch per triangle: the faces of the normal-update set, each evaluated once.
   std::vector<char> face_mark_;
