@@ -14,3 +14,4 @@ emalive_add_bench(bench_register SOURCES bench_register.cpp ${PROJECT_SOURCE_DIR
   LIBS emalive_decimate)
 # A cheap WebSocket load client for bench_devices.py (raw sockets and epoll: no library).
 add_executable(ws_load_client ws_load_client.cpp)
+emalive_add_bench(bench_targets SOURCES bench_targets.cpp LIBS emalive_daemon)
