@@ -21,7 +21,7 @@ std::optional<BinaryHeader> readBinaryHeader(std::string_view message) {
   const char* p = message.data();
   BinaryHeader h;
   const auto kind = readLe<std::uint8_t>(p);
-  if (kind != 1 && kind != 2) return std::nullopt;
+  if (kind < 1 || kind > 3) return std::nullopt;
   h.kind = static_cast<BinaryKind>(kind);
   h.version = readLe<std::uint8_t>(p + 1);
   if (h.version != kBinaryVersion) return std::nullopt;

@@ -16,7 +16,8 @@ constexpr std::size_t kBinaryHeaderBytes = 48;
 constexpr std::uint8_t kBinaryVersion = 1;
 constexpr std::size_t kTimeSentOffset = 40;  // where t_sent lives, patched per client at send
 
-enum class BinaryKind : std::uint8_t { Coils = 1, Mesh = 2 };
+// TemplateMesh: the template tongue (docs/biofeedback.md), the mesh payload, float32 only.
+enum class BinaryKind : std::uint8_t { Coils = 1, Mesh = 2, TemplateMesh = 3 };
 
 struct BinaryHeader {
   BinaryKind kind = BinaryKind::Coils;

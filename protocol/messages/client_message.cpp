@@ -41,7 +41,8 @@ SubscribeRequest parseSubscribe(const json& msg) {
     else if (name == "status") r.status = true;
     else if (name == "palate") r.palate = true;
     else if (name == "targets") r.targets = true;
-    else bad("subscribe: unknown stream '" + name.substr(0, 32) + "' (expected coils, bvh, mesh, status, palate, targets)");
+    else if (name == "template") r.template_stream = true;
+    else bad("subscribe: unknown stream '" + name.substr(0, 32) + "' (expected coils, bvh, mesh, status, palate, targets, template)");
   }
   if (const json* f = field(msg, "format")) {
     if (*f == "binary") r.format = StreamFormat::Binary;
@@ -146,11 +147,23 @@ CommandRequest parseCommand(const json& msg, std::string& id_out) {
   else if (n == "targets_pause") r.name = CommandName::TargetsPause;
   else if (n == "targets_resume") r.name = CommandName::TargetsResume;
   else if (n == "targets_stop") r.name = CommandName::TargetsStop;
+  else if (n == "template_start") {
+    r.name = CommandName::TemplateStart;
+    const json* f = field(a, "file");
+    if (!f || !f->is_string() || f->get_ref<const std::string&>().empty())
+      bad("template_start: 'args.file' must be a recording (relative to the recording folder)");
+    r.file = f->get<std::string>();
+    if (r.file.size() > 4096) bad("template_start: 'args.file' is too long");
+    if (const json* l = field(a, "loop"); l && !l->is_null()) {
+      if (!l->is_boolean()) bad("template_start: 'args.loop' must be true or false");
+      r.loop = l->get<bool>();
+    }
+  } else if (n == "template_stop") r.name = CommandName::TemplateStop;
   else {
     throw Invalid{ErrorCode::UnknownType, "command: unknown name '" + n.substr(0, 32) +
                                               "' (expected pause, resume, seek, speed, record_start, "
                                               "record_stop, capture_bind_pose, targets_start, targets_pause, "
-                                              "targets_resume, targets_stop)"};
+                                              "targets_resume, targets_stop, template_start, template_stop)"};
   }
   return r;
 }
@@ -183,6 +196,8 @@ const char* toString(CommandName name) {
     case CommandName::TargetsPause: return "targets_pause";
     case CommandName::TargetsResume: return "targets_resume";
     case CommandName::TargetsStop: return "targets_stop";
+    case CommandName::TemplateStart: return "template_start";
+    case CommandName::TemplateStop: return "template_stop";
   }
   return "pause";
 }

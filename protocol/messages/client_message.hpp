@@ -27,6 +27,7 @@ inline constexpr double kMaxSubscribeRateHz = 10000.0;
 
 struct SubscribeRequest {
   bool coils = false, bvh = false, mesh = false, status = false, palate = false, targets = false;
+  bool template_stream = false;  // the "template" stream (the template tongue, docs/biofeedback.md)
   StreamFormat format = StreamFormat::Binary;
   std::optional<double> rate_hz;  // kMinSubscribeRateHz..kMaxSubscribeRateHz when present
   MeshEncoding mesh_encoding = MeshEncoding::Float32;
@@ -40,7 +41,9 @@ enum class CommandName {
   Pause, Resume, Seek, Speed, RecordStart, RecordStop, CaptureBindPose,
   // Biofeedback (docs/biofeedback.md): a `targets` message sets the target set; the others run
   // its sequence.
-  SetTargets, TargetsStart, TargetsPause, TargetsResume, TargetsStop
+  SetTargets, TargetsStart, TargetsPause, TargetsResume, TargetsStop,
+  // The template tongue: play a recording as a ghost (args file, loop), and stop it.
+  TemplateStart, TemplateStop
 };
 // The wire name ("pause", "record_start", …).
 const char* toString(CommandName name);
@@ -59,6 +62,9 @@ struct CommandRequest {
   // SetTargets: the "set" object as JSON text (checked by the daemon, which names the field
   // in its nack); empty: clear the target set ("set": null).
   std::string target_set_json;
+  // TemplateStart: the recording, relative to the configured recording folder; loop (default true).
+  std::string file;
+  bool loop = true;
 };
 
 using ClientMessage = std::variant<SubscribeRequest, PingRequest, CommandRequest>;

@@ -156,4 +156,10 @@ std::optional<DecodedMesh> MeshDecoder::decode(std::string_view message) {
   return m;
 }
 
+std::string encodeTemplateMesh(const FrameTimes& times, const MeshFrame& mesh) {
+  std::string m = MeshEncoder(MeshEncoding::Float32).encode(times, mesh, true);
+  m[0] = static_cast<char>(BinaryKind::TemplateMesh);
+  return m;
+}
+
 }  // namespace emalive::protocol

@@ -26,6 +26,10 @@ struct MeshFrame {
   std::array<float, 12> jaw_T{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};  // row-major 3×4 [R | t]
 };
 
+// The template tongue's mesh message: the kind-2 float32 payload under kind 3 (always a keyframe,
+// encoded once for every client).
+std::string encodeTemplateMesh(const FrameTimes& times, const MeshFrame& mesh);
+
 class MeshEncoder {
  public:
   // keyframe_interval: an int16 keyframe at least every that many messages (≥ 1).

@@ -16,6 +16,7 @@ add_library(emalive_daemon STATIC
   data_folders.cpp
   stages/stage_pipeline.cpp
   stages/targets_stage.cpp
+  template_player.cpp
 )
 target_include_directories(emalive_daemon PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(emalive_daemon PUBLIC emalive_hub emalive_pipeline emalive_rig_io emalive_core emalive_drivers emalive_protocol)

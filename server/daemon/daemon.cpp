@@ -100,6 +100,7 @@ Daemon::Daemon(DaemonConfig config, std::unique_ptr<FrameProcessor> processor)
     o.rig_file = config_.rig;
     o.debug_delay_us = config_.pipeline.debug_processing_delay_us;
     processor_ = std::make_unique<StagePipeline>(layout_, o);
+    pipeline_options_ = o;
   }
   auto names = std::make_shared<std::vector<std::string>>();
   for (int c = 0; c < processor_->channels(); ++c) {
@@ -115,11 +116,12 @@ Daemon::Daemon(DaemonConfig config, std::unique_ptr<FrameProcessor> processor)
     if (!targets) throw std::runtime_error("targets: this pipeline has no targets stage");
     core::TargetSet set = core::targetSetFromJson(readFile(config_.targets, "targets"), config_.targets);
     targets->loadTrajectories(set, std::filesystem::path(config_.targets).parent_path().string());
-    targets->setTargets(std::move(set));
+    initial_target_set_ = targets->setTargets(std::move(set));
   }
   HubOptions hub_options = hubOptions(config_, rateHz());
   commands_enabled_ = !hub_options.tokens.commandsDisabled();
   hub_ = std::make_unique<Hub>(std::move(hub_options), *this);
+  if (!initial_target_set_.empty()) hub_->setTargetSet(std::make_shared<const std::string>(initial_target_set_));
 }
 
 Daemon::~Daemon() { stop(); }
@@ -272,6 +274,7 @@ void Daemon::publish(const protocol::Frame& frame, PipelineFrame& processed) {
   if (!processed.target_set_message.empty())
     out->target_set_message = std::make_shared<const std::string>(std::move(processed.target_set_message));
   out->target_events = std::move(processed.target_events);
+  playTemplate(frame, *out);
   processed.target_events.clear();
   if (out->target_set_message || !out->target_events.empty()) {
     std::vector<std::string> lines;
@@ -380,6 +383,7 @@ nlohmann::json Daemon::status() {
   nlohmann::json j = protocol::makeStatus(s);
   if (rec && !rec->error().empty()) j["recording"]["error"] = rec->error();  // e.g. disk full, names the file
   if (TargetsStage* targets = processor_->targets()) j["targets"] = nlohmann::json::parse(targets->summaryJson());
+  j["template"] = templateStatus();
   return j;
 }
 
@@ -513,6 +517,8 @@ CommandOutcome Daemon::command(const protocol::CommandRequest& cmd) {
     case CommandName::TargetsPause:
     case CommandName::TargetsResume:
     case CommandName::TargetsStop: return targetsCommand(cmd);
+    case CommandName::TemplateStart:
+    case CommandName::TemplateStop: return templateCommand(cmd);
   }
   return failure(ErrorCode::BadMessage, "unknown command");
 }
@@ -525,7 +531,7 @@ CommandOutcome Daemon::targetsCommand(const protocol::CommandRequest& cmd) {
   CommandOutcome ok;
   if (cmd.name == CommandName::SetTargets) {
     if (cmd.target_set_json.empty()) {
-      targets->setTargets(std::nullopt);
+      announceTargetSet(targets->setTargets(std::nullopt));
       ok.result = {{"targets", 0}};
       return ok;
     }
@@ -543,7 +549,7 @@ CommandOutcome Daemon::targetsCommand(const protocol::CommandRequest& cmd) {
         }
       targets->loadTrajectories(set, config_.recording.dir);
       const std::size_t n = set.targets.size();
-      targets->setTargets(std::move(set));
+      announceTargetSet(targets->setTargets(std::move(set)));
       ok.result = {{"targets", n}};
       return ok;
     } catch (const std::exception& e) {  // TargetSetError names the field; FormatError the file
@@ -562,6 +568,91 @@ CommandOutcome Daemon::targetsCommand(const protocol::CommandRequest& cmd) {
       return ok;
     }
   return failure(protocol::ErrorCode::BadMessage, "unknown command");
+}
+
+CommandOutcome Daemon::templateCommand(const protocol::CommandRequest& cmd) {
+  namespace fs = std::filesystem;
+  if (cmd.name == protocol::CommandName::TemplateStop) {
+    std::unique_ptr<TemplatePlayer> old;
+    {
+      std::lock_guard<std::mutex> lock(template_mutex_);
+      old.swap(template_);
+    }
+    if (!old) return failure(protocol::ErrorCode::Unavailable, "template_stop: no template is playing");
+    CommandOutcome ok;
+    ok.result = {{"active", false}};
+    return ok;  // `old` (its rig's collider thread) goes here, outside the mutex
+  }
+  if (!pipeline_options_) return failure(protocol::ErrorCode::Unavailable, "template_start: this server has no pipeline for a template");
+  // Only recordings below the recording folder (as record_start's dir): clients never name
+  // arbitrary files of the server.
+  const fs::path rel(cmd.file);
+  bool safe = rel.is_relative();
+  for (const auto& part : rel) safe = safe && part != "..";
+  if (!safe)
+    return failure(protocol::ErrorCode::BadMessage, "template_start: 'args.file' must be relative to recording.dir, without '..'");
+  const fs::path file = fs::path(config_.recording.dir) / rel;
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec))
+    return failure(protocol::ErrorCode::BadMessage, "template_start: no recording '" + cmd.file + "' in the recording folder");
+  std::unique_ptr<TemplatePlayer> player;
+  try {
+    player = std::make_unique<TemplatePlayer>(file.string(), layout_, *pipeline_options_, cmd.loop);
+  } catch (const std::exception& e) {
+    return failure(protocol::ErrorCode::BadMessage, std::string("template_start: ") + e.what());
+  }
+  CommandOutcome ok;
+  ok.result = {{"active", true}, {"file", cmd.file}, {"duration_s", player->durationS()}, {"loop", cmd.loop}};
+  std::unique_ptr<TemplatePlayer> old;
+  {
+    std::lock_guard<std::mutex> lock(template_mutex_);
+    old = std::move(template_);
+    template_ = std::move(player);
+    template_start_device_s_.reset();  // from the next live frame
+  }
+  return ok;
+}
+
+void Daemon::playTemplate(const protocol::Frame& frame, PublishedFrame& out) {
+  std::lock_guard<std::mutex> lock(template_mutex_);
+  if (!template_) return;
+  if (!template_start_device_s_) template_start_device_s_ = frame.t_device_s;
+  const double t = frame.t_device_s - *template_start_device_s_;
+  template_->step(t, template_frame_);  // unchanged when the template sample is the same
+  nlohmann::json sensors = nlohmann::json::array();
+  const auto names = sensorNames();
+  for (std::size_t c = 0; c < template_frame_.poses.size(); ++c) {
+    const protocol::CoilPose w = toWire(template_frame_.poses[c]);
+    auto num = [](float x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+    sensors.push_back({{"name", c < names->size() ? (*names)[c] : "ch" + std::to_string(c + 1)},
+                       {"pos", {num(w.pos_mm[0]), num(w.pos_mm[1]), num(w.pos_mm[2])}},
+                       {"axis", {num(w.axis[0]), num(w.axis[1]), num(w.axis[2])}},
+                       {"status", protocol::toString(w.status)}});
+  }
+  out.template_message = nlohmann::json{{"type", "template"},
+                                        {"seq", frame.seq},
+                                        {"t_device", frame.t_device_s},
+                                        {"t_template", double(template_->sample()) / template_->rateHz()},
+                                        {"sample", template_->sample()},
+                                        {"loop", template_->loops()},
+                                        {"sensors", std::move(sensors)}}
+                             .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  if (template_frame_.mesh) out.template_mesh = protocol::encodeTemplateMesh(out.times, *template_frame_.mesh);
+}
+
+nlohmann::json Daemon::templateStatus() {
+  std::lock_guard<std::mutex> lock(template_mutex_);
+  if (!template_) return {{"active", false}};
+  return {{"active", true},
+          {"file", recordingRelative(template_->file())},
+          {"duration_s", template_->durationS()},
+          {"t_template", double(template_->sample()) / template_->rateHz()},
+          {"loop", template_->loops()}};
+}
+
+void Daemon::announceTargetSet(std::string message) {
+  logTargets({message});
+  hub_->setTargetSet(std::make_shared<const std::string>(std::move(message)));
 }
 
 void Daemon::logTargets(const std::vector<std::string>& lines) {

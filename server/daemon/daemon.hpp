@@ -26,6 +26,7 @@
 #include "server/pipeline/frame_queue.hpp"
 #include "server/pipeline/recorder.hpp"
 #include "server/pipeline/target_log.hpp"
+#include "server/daemon/template_player.hpp"
 
 namespace emalive::server {
 
@@ -103,6 +104,19 @@ class Daemon : public HubHandler, private drivers::FrameSink {
   std::mutex target_log_mutex_;
   std::shared_ptr<TargetLog> target_log_;
   void logTargets(const std::vector<std::string>& lines);
+  // A new target set (command or start): to the hub at once and into the log.
+  void announceTargetSet(std::string message);
+  std::string initial_target_set_;  // from pipeline.targets / --targets, for the hub before it starts
+  // The template tongue: loaded by template_start (network thread), played by the processing
+  // thread. The mutex is held by a command only to swap the player in or out.
+  std::optional<PipelineOptions> pipeline_options_;  // the live pipeline's (none with an injected processor)
+  std::mutex template_mutex_;
+  std::unique_ptr<TemplatePlayer> template_;
+  std::optional<double> template_start_device_s_;  // the live device time of its first frame
+  PipelineFrame template_frame_;
+  void playTemplate(const protocol::Frame& frame, PublishedFrame& out);
+  CommandOutcome templateCommand(const protocol::CommandRequest& cmd);
+  nlohmann::json templateStatus();
   CommandOutcome targetsCommand(const protocol::CommandRequest& cmd);
   std::mutex record_command_mutex_;  // serialises start/stop of recordings
 

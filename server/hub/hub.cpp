@@ -566,7 +566,8 @@ struct Hub::Impl {
     using protocol::CommandName;
     if (cmd.name == CommandName::RecordStart || cmd.name == CommandName::RecordStop || cmd.name == CommandName::SetTargets ||
         cmd.name == CommandName::TargetsStart || cmd.name == CommandName::TargetsPause ||
-        cmd.name == CommandName::TargetsResume || cmd.name == CommandName::TargetsStop)
+        cmd.name == CommandName::TargetsResume || cmd.name == CommandName::TargetsStop ||
+        cmd.name == CommandName::TemplateStart || cmd.name == CommandName::TemplateStop)
       broadcastStatus();
   }
 
@@ -615,8 +616,15 @@ struct Hub::Impl {
     for (auto& f : frames) fanOut(f);
   }
 
+  void announceTargetSet(std::shared_ptr<const std::string> message) {
+    latest_target_set = std::move(message);
+    for (auto& [h, c] : clients)
+      if (c.subscribed && c.sub.targets && !c.closing) sendText(c, *latest_target_set);
+  }
+
   bool wantsFrames(const Client& c) const {
-    return c.subscribed && !c.closing && (c.sub.coils || c.sub.bvh || c.sub.targets || (c.sub.mesh && c.mesh_encoder));
+    return c.subscribed && !c.closing &&
+           (c.sub.coils || c.sub.bvh || c.sub.targets || c.sub.template_stream || (c.sub.mesh && c.mesh_encoder));
   }
 
   void fanOut(const std::shared_ptr<const PublishedFrame>& frame) {
@@ -627,11 +635,7 @@ struct Hub::Impl {
       for (auto& [h, c] : clients)
         if (c.subscribed && c.sub.palate && !c.closing) sendText(c, *latest_palate);
     }
-    if (frame->target_set_message) {
-      latest_target_set = frame->target_set_message;
-      for (auto& [h, c] : clients)
-        if (c.subscribed && c.sub.targets && !c.closing) sendText(c, *latest_target_set);
-    }
+    if (frame->target_set_message) announceTargetSet(frame->target_set_message);
     // Events bypass the slot and the decimation: a client that skips frames still gets each one.
     if (!frame->target_events.empty())
       for (auto& [h, c] : clients)
@@ -684,6 +688,14 @@ struct Hub::Impl {
     }
     if (c.sub.bvh && !f.bvh_line.empty()) send(c, f.bvh_line.data(), f.bvh_line.size(), Op::text);
     if (c.sub.targets && !f.targets_message.empty()) send(c, f.targets_message.data(), f.targets_message.size(), Op::text);
+    if (c.sub.template_stream && !f.template_message.empty()) {
+      send(c, f.template_message.data(), f.template_message.size(), Op::text);
+      if (!f.template_mesh.empty()) {
+        std::string m = f.template_mesh;
+        protocol::patchBinaryTimeSent(m, t_sent);
+        send(c, m.data(), m.size(), Op::binary);
+      }
+    }
     if (c.sub.mesh && c.mesh_encoder && f.mesh) {
       protocol::FrameTimes times = f.times;
       times.t_sent_s = t_sent;
@@ -765,6 +777,17 @@ void Hub::publish(std::shared_ptr<const PublishedFrame> frame) {
 
 void Hub::setSourceRate(double rate_hz) {
   if (rate_hz > 0) impl_->source_rate_hz = rate_hz;
+}
+
+void Hub::setTargetSet(std::shared_ptr<const std::string> message) {
+  if (!impl_->started) {  // before the network thread runs: nobody to tell yet
+    impl_->latest_target_set = std::move(message);
+    return;
+  }
+  if (impl_->stopping) return;
+  asio::post(impl_->io, [impl = impl_.get(), message = std::move(message)] {
+    impl->guard(0, [&] { impl->announceTargetSet(message); return 0; });
+  });
 }
 
 void Hub::statusChanged() {

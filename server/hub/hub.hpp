@@ -44,6 +44,9 @@ class Hub {
   void publish(std::shared_ptr<const PublishedFrame> frame);
   // Any thread: send a status message to status subscribers now (source or recording change).
   void statusChanged();
+  // Any thread: a new `target_set` message (docs/biofeedback.md), sent to `targets` subscribers
+  // now (not with the next frame: a paused replay sends none) and kept for later subscribers.
+  void setTargetSet(std::shared_ptr<const std::string> message);
   // Any thread: the source's rate changed (a network device told its rate once connected);
   // per-client decimation and the BVH frame time of new subscriptions use it.
   void setSourceRate(double rate_hz);

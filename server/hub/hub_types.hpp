@@ -70,6 +70,10 @@ struct PublishedFrame {
   std::string targets_message;
   std::vector<std::string> target_events;
   std::shared_ptr<const std::string> target_set_message;
+  // The template tongue (the `template` stream), when one plays: its coils (JSON text) and its
+  // mesh (a binary kind-3 message, float32; t_sent patched per client). Empty otherwise.
+  std::string template_message;
+  std::string template_mesh;
 };
 
 struct CommandOutcome {

@@ -9,6 +9,7 @@ import { join, isAbsolute } from 'node:path';
 import { launch, chromiumMissing } from './browser.mjs';
 import { ROOT, DIST, useMock, serveUnavailable, freePort, ServerProcess } from './server.mjs';
 import { runNetworkSourceTests, networkSourceTestCount } from './network_sources.mjs';
+import { runTargetsTests, targetsTestCount } from './targets.mjs';
 
 const ARTIFACTS = process.env.EMALIVE_E2E_ARTIFACTS || join(ROOT, 'build', 'e2e-artifacts');
 const strict = process.env.EMALIVE_E2E_STRICT === '1';
@@ -378,9 +379,9 @@ test('midsagittal palate and jaw are open oral contours; a live palate message i
 // ------------------------------------------------------------------ runner
 async function main() {
   const why = serveUnavailable();
-  if (why) return skipAll(why, tests.length + networkSourceTestCount);
+  if (why) return skipAll(why, tests.length + networkSourceTestCount + targetsTestCount());
   const noBrowser = chromiumMissing();
-  if (noBrowser) return skipAll(noBrowser, tests.length + networkSourceTestCount);
+  if (noBrowser) return skipAll(noBrowser, tests.length + networkSourceTestCount + targetsTestCount());
   if (!existsSync(join(DIST, 'index.html'))) {
     console.log(`not ok - ${DIST}/index.html missing: run npm run build in web-client/`); results.failed++; return summary();
   }
@@ -422,6 +423,10 @@ async function main() {
     const r = await runNetworkSourceTests(ARTIFACTS);
     results.passed += r.passed;
     results.failed += r.failed;
+  }
+  { // biofeedback: targets placed, sent, scored; a sequence; latency (targets.mjs)
+    const r = await runTargetsTests(ARTIFACTS);
+    results.passed += r.passed; results.failed += r.failed; results.skipped += r.skipped;
   }
   // the token test records into serve's default folder: remove it when this run created it
   if (!recordingsExisted && existsSync(recordings)) rmSync(recordings, { recursive: true, force: true });

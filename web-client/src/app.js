@@ -14,8 +14,17 @@ import { Midsagittal } from './view/midsagittal.js';
 import { Plots } from './view/plots.js';
 import { StatusBar } from './view/statusbar.js';
 import { Controls } from './view/controls.js';
+import { parseTargetSetMessage, parseTargetsFrame, parseTargetEvent, parseTargetsSummary, targetsMessage } from './protocol/targets.js';
+import { TargetState } from './state/targets.js';
+import { OneEuroVec3, SMOOTHING } from './state/one_euro.js';
+import { drawTargets2d } from './view/targets2d.js';
+import { ScorePanel } from './view/score_panel.js';
+import { TargetEditor } from './view/target_editor.js';
 
 const HISTORY_S = 30;
+const STREAMS = ['coils', 'status', 'bvh', 'mesh', 'palate', 'targets'];
+const LATENCY_SAMPLES = 4096;
+const T_RECEIVED_SLOTS = 1024; // seq → t_received of the last coil frames (the targets message has no t_received)
 const nowS = () => (performance.timeOrigin + performance.now()) / 1000;
 
 export class App {
@@ -23,7 +32,8 @@ export class App {
     this.wsUrl = wsUrl; this.httpBase = httpBase; this.viewerToken = viewerToken; this.options = options;
     this.stats = { frames: 0, lastSeq: -1, dropped: 0, decodeMs: 0, latencyMs: NaN, fps: 0,
       rxFps: 0, meshFrames: 0, bvhFrames: 0, rendered: 0, superseded: 0, serverSkipped: 0, discontinuities: 0,
-      decodeErrors: 0, palateMessages: 0, render3dMs: 0, clockOffsetMs: NaN, rttMs: NaN, reconnects: 0, connection: 'idle' };
+      decodeErrors: 0, palateMessages: 0, render3dMs: 0, clockOffsetMs: NaN, rttMs: NaN, reconnects: 0, connection: 'idle',
+      targetFrames: 0, targetEvents: 0, targetLatencyMs: NaN };
     this.coils = new CoilFrame(16);
     this.mesh = new MeshDecoder(0);
     this.bvh = new BvhStream();
@@ -33,16 +43,30 @@ export class App {
     this.coilsNew = false; this.meshNew = false; this.receivedSinceRender = 0;
     this.pending = new Map(); this.cmdId = 0;
     this.controlToken = sessionStorage.getItem('emalive.controlToken') || '';
+    // biofeedback: the server's scores, and t_received by seq to time their drawing
+    this.targets = new TargetState();
+    this.tRecvSeq = new Float64Array(T_RECEIVED_SLOTS).fill(-1); this.tRecv = new Float64Array(T_RECEIVED_SLOTS);
+    this.targetLatency = { draw: [], draw3d: [] }; this.targetSeqFor3d = -1;
+    // display-only smoothing of the drawn coils (never what is sent, scored or plotted)
+    this.smooth = new OneEuroVec3(16, SMOOTHING.medium); this.smoothOn = false;
+    this.displayCoils = new CoilFrame(16);
 
     this.mid = new Midsagittal(document.getElementById('midsagittal'), document.getElementById('mid-legend'));
     this.plots = new Plots(document.getElementById('plots'), document.getElementById('readout'));
     this.statusBar = new StatusBar(this);
     this.controls = new Controls(this);
+    this.scorePanel = new ScorePanel(this.targets);
+    this.editor = new TargetEditor(this);
+    this.mid.overlays.push((ctx, X, Z, s) => drawTargets2d(ctx, X, Z, s, this.targets, performance.now()),
+      (ctx, X, Z, s) => this.editor.drawDraft(ctx, X, Z, s));
+    this.setupSmoothing();
     this.scene = null;
     if (Scene3D) {
       try { this.scene = new Scene3D(document.getElementById('view3d')); } catch (e) { webglError = `WebGL failed to start (${e.message}).`; }
     }
     if (!this.scene) this.controls.showWebglMessage(webglError || 'WebGL is unavailable.');
+    this.targets3d = null;
+    if (this.scene) import('./view/targets3d.js').then((m) => { this.targets3d = new m.Targets3D(this.scene); this.targets.version++; });
 
     this.connection = new Connection(this.wsUrl, {
       onOpen: () => {},
@@ -67,7 +91,12 @@ export class App {
       const msg = m.msg;
       switch (msg.type) {
         case 'hello': return this.onHello(msg);
-        case 'status': this.status = msg; this.statusInfo = parseStatus(msg); this.stats.serverSkipped = this.statusInfo.clientSkipped; this.statusBar.dirty = true; this.controls.fromStatus(msg); return;
+        case 'status': this.status = msg; this.statusInfo = parseStatus(msg); this.stats.serverSkipped = this.statusInfo.clientSkipped; this.statusBar.dirty = true; this.controls.fromStatus(msg);
+          if (msg.targets) this.targets.applySummary(parseTargetsSummary(msg.targets));
+          return;
+        case 'target_set': { const m2 = parseTargetSetMessage(msg); this.targets.applySet(m2); this.editor.fromServerSet(m2.set); this.mid.dirty = true; return; }
+        case 'targets': this.targets.applyFrame(parseTargetsFrame(msg)); this.stats.targetFrames++; return;
+        case 'target_event': this.targets.applyEvent(parseTargetEvent(msg), performance.now()); this.stats.targetEvents++; return;
         case 'palate': { const p = parsePalateMessage(msg); this.livePalate = p; this.stats.palateMessages++; this.mid.setLivePalate(p.contour); return; }
         case 'coils': { const t0 = performance.now(); decodeCoilsJson(msg, this.coils); this.afterCoils(performance.now() - t0); return; }
         case 'pong': this.clock.addSample(msg.t_client, msg.t_server, nowS()); this.stats.clockOffsetMs = this.clock.offset * 1000; this.stats.rttMs = this.clock.rtt * 1000; return;
@@ -106,8 +135,14 @@ export class App {
     this.stats.discontinuities = this.seq.discontinuities;
     this.decodeAcc += decodeMs; this.decodeCount++;
     this.fpsWindow.received++;
+    const slot = h.seq % T_RECEIVED_SLOTS;
+    this.tRecvSeq[slot] = h.seq; this.tRecv[slot] = h.tReceived;
+    if (this.smoothOn) { // every frame goes through the filter, also those superseded before a draw
+      this.displayCoils.copyFrom(this.coils);
+      this.smooth.filter(this.coils.pos, h.tDevice, this.displayCoils.pos, this.coils.count);
+    }
     if (this.history) {
-      if (this.seq.discontinuities !== this.lastDisc) { this.history.clear(); this.scene?.clearTrails(); this.lastDisc = this.seq.discontinuities; }
+      if (this.seq.discontinuities !== this.lastDisc) { this.history.clear(); this.scene?.clearTrails(); this.smooth.reset(); this.lastDisc = this.seq.discontinuities; }
       this.history.push(h.tDevice, this.coils.pos);
     }
     if (this.coilsNew) this.stats.superseded++;
@@ -122,20 +157,24 @@ export class App {
     this.connection.helloReceived();
     this.seq.reset(); this.lastDisc = 0; this.clock.reset();
     this.livePalate = null; this.mid.setLivePalate(null);
+    this.targets.reset(); // the server sends its target_set right after the subscribe
     this.info = classifySensors(this.hello.sensors, this.hello.referenceSensors);
     this.history = new CoilHistory(this.info.length, Math.ceil(HISTORY_S * this.subscribedRate() * 1.2) + 16);
     const keep = (this.plotSelection || []).filter((i) => i < this.info.length);
     this.plots.configure(this.info, this.history, keep.length ? keep : defaultPlotSensors(this.info));
     this.controls.fromHello(this.hello, this.info);
+    this.editor.fromHello(this.hello, this.info);
     this.mid.setSensors(this.info);
     this.scene?.setSensors(this.info);
     this.statusBar.dirty = true;
-    const streams = ['coils', 'status', 'bvh', 'mesh', 'palate'].filter((s) => this.hello.streams.includes(s) && (s !== 'mesh' || this.hello.rig));
-    this.connection.send(subscribeMessage({ streams, format: this.options.format, rate: this.subscribedRate(), meshEncoding: this.options.meshEncoding }));
+    this.connection.send(subscribeMessage({ streams: this.streams(), format: this.options.format, rate: this.subscribedRate(), meshEncoding: this.options.meshEncoding }));
     this.startPings();
     if (this.hello.rig) await this.loadTopology(this.hello.rig);
     else { this.topology = null; this.mid.setTopology(null); this.scene?.setTopology(null); }
   }
+
+  // the streams this viewer wants of those hello offers (targets only from servers that score)
+  streams() { return STREAMS.filter((s) => this.hello.streams.includes(s) && (s !== 'mesh' || this.hello.rig)); }
 
   subscribedRate() { return Math.min(this.options.rate, this.hello?.rate || this.options.rate); }
 
@@ -168,8 +207,7 @@ export class App {
     const now = performance.now();
     if (now - (this.lastResubscribe || -Infinity) < 1000) return;
     this.lastResubscribe = now;
-    const streams = ['coils', 'status', 'bvh', 'mesh', 'palate'].filter((s) => this.hello.streams.includes(s) && (s !== 'mesh' || this.hello.rig));
-    this.connection.send(subscribeMessage({ streams, format: this.options.format, rate: this.subscribedRate(), meshEncoding: this.options.meshEncoding }));
+    this.connection.send(subscribeMessage({ streams: this.streams(), format: this.options.format, rate: this.subscribedRate(), meshEncoding: this.options.meshEncoding }));
   }
 
   startPings() {
@@ -188,7 +226,18 @@ export class App {
   }
 
   // ---- commands
-  async command(name, args = {}) {
+  command(name, args = {}) {
+    return this.acked(name, (id, token) => commandMessage(id, name, args, token));
+  }
+
+  // a `targets` message (docs/biofeedback.md): acked like a command, with the control token
+  sendTargets(setJson) {
+    return this.acked('targets', (id, token) => targetsMessage(id, setJson, token));
+  }
+
+  // Sends a message built by build(id, token) and resolves with its ack: the control token is
+  // asked for when the server needs one, and forgotten when the server refuses it.
+  async acked(name, build) {
     if (!this.hello) return { ok: false, error: 'not connected' };
     if (!this.hello.commandsEnabled) {
       const error = 'commands are disabled on this server (no control token is configured)';
@@ -202,7 +251,7 @@ export class App {
     }
     const id = `c${++this.cmdId}`;
     const p = new Promise((resolve) => this.pending.set(id, { resolve, name }));
-    if (!this.connection.send(commandMessage(id, name, args, this.hello.tokenRequired ? this.controlToken : undefined))) {
+    if (!this.connection.send(build(id, this.hello.tokenRequired ? this.controlToken : undefined))) {
       this.pending.delete(id); return { ok: false, error: 'not connected' };
     }
     setTimeout(() => { if (this.pending.has(id)) { this.pending.get(id).resolve({ ok: false, error: 'no ack within 5 s' }); this.pending.delete(id); } }, 5000);
@@ -238,20 +287,30 @@ export class App {
       this.meshNew = false;
       drew = true;
     }
+    const drawn = this.smoothOn ? this.displayCoils : this.coils;
     if (this.coilsNew) {
-      this.scene?.setCoils(this.coils);
+      this.scene?.setCoils(drawn);
       this.coilsNew = false;
       drew = true;
       if (this.clock.ready) {
         this.stats.latencyMs = this.clock.latency(nowS(), this.coils.header.tReceived) * 1000;
       }
     }
-    if (drew || this.mid.dirty) this.mid.draw(this.coils);
+    const T = this.targets, now = performance.now();
+    const targetsNew = T.frameNew;
+    if (targetsNew || T.version !== this.targetsVersion || T.anyCue(now)) {
+      this.targetsVersion = T.version; T.frameNew = false;
+      if (this.targets3d) { this.targets3d.setSet(T.set, T.setKey); this.targets3d.update(T, now); }
+      this.mid.dirty = true;
+    }
+    if (drew || this.mid.dirty) this.mid.draw(drawn);
+    if (targetsNew && T.frame) { this.recordTargetLatency('draw', T.frame.seq); if (this.targets3d) this.targetSeqFor3d = T.frame.seq; }
     let drew3d = false;
     if (this.scene) {
       const r0 = performance.now();
       drew3d = this.scene.render();
       if (drew3d) this.stats.render3dMs = performance.now() - r0;
+      if (drew3d && this.targetSeqFor3d >= 0) { this.recordTargetLatency('draw3d', this.targetSeqFor3d); this.targetSeqFor3d = -1; }
     }
     if (drew) { this.stats.rendered++; this.fpsWindow.rendered++; }
     if (drew3d) { this.stats.rendered3d = (this.stats.rendered3d || 0) + 1; }
@@ -272,8 +331,42 @@ export class App {
       this.fpsWindow = { t, rendered: 0, received: 0 };
       this.statusBar.dirty = true;
     }
-    if (t - this.lastPlot > 66) { this.plots.update(this.coils, STATUS_NAMES); this.lastPlot = t; this.controls.updateTargetReadout(); }
+    if (t - this.lastPlot > 66) { this.plots.update(this.coils, STATUS_NAMES); this.lastPlot = t; this.controls.updateTargetReadout(); this.scorePanel.render(now); this.showSmoothingDelay(); }
     if (t - this.lastStatusBar > 250 && this.statusBar.dirty) { this.statusBar.render(); this.lastStatusBar = t; }
+  }
+
+  // Feedback latency of a scored frame: from its arrival at the server (t_received of the coil
+  // frame with the same seq) to now, in the animation frame that drew it, on the server clock.
+  recordTargetLatency(which, seq) {
+    const slot = seq % T_RECEIVED_SLOTS;
+    if (this.tRecvSeq[slot] !== seq || !this.clock.ready) return;
+    const ms = this.clock.latency(nowS(), this.tRecv[slot]) * 1000;
+    const a = this.targetLatency[which];
+    if (a.length >= LATENCY_SAMPLES) a.shift();
+    a.push(ms);
+    if (which === 'draw') this.stats.targetLatencyMs = ms;
+  }
+
+  setupSmoothing() {
+    const box = document.getElementById('opt-smooth'), strength = document.getElementById('opt-smooth-strength');
+    this.smoothEl = document.getElementById('smooth-delay');
+    const apply = () => {
+      this.smooth.setParams(SMOOTHING[strength.value] || SMOOTHING.medium);
+      this.smoothOn = box.checked;
+      if (this.smoothOn) this.displayCoils.copyFrom(this.coils);
+      this.scene?.clearTrails(); this.coilsNew = true;
+      this.showSmoothingDelay();
+    };
+    box.onchange = apply; strength.onchange = apply;
+    apply();
+  }
+
+  showSmoothingDelay() {
+    if (!this.smoothOn) { this.smoothEl.textContent = 'off'; this.smoothEl.title = ''; return; }
+    const tongue = (this.info || []).filter((s) => s.group === 'tongue').map((s) => s.index);
+    const d = this.smooth.delayMs(tongue.length ? tongue : undefined);
+    this.smoothEl.textContent = `+${Number.isFinite(d) ? d.toFixed(0) : '–'} ms`;
+    this.smoothEl.title = `delay the filter adds to the drawn tongue coils now (≤ ${this.smooth.maxDelayMs().toFixed(0)} ms at rest); scores are computed by the server on the raw poses`;
   }
 
   // ---- test and debugging probes
@@ -296,6 +389,12 @@ export class App {
       injectMessage: (text) => app.onMessage(text),
       webgl: () => Boolean(app.scene),
       command: (name, args) => app.command(name, args),
+      targets: () => ({ set: app.targets.set, state: app.targets.state, trial: app.targets.trial, trials: app.targets.trials,
+        frame: app.targets.frame, trialRows: app.targets.trialRows.slice(), summary: Object.fromEntries(app.targets.summary) }),
+      targetLatency: () => ({ draw: app.targetLatency.draw.slice(), draw3d: app.targetLatency.draw3d.slice() }),
+      glRenderer: () => (app.scene ? app.scene.rendererName() : ''),
+      midsagittalPixel: (x, z) => app.mid.toPx(x, z),
+      sendTargets: (set) => app.sendTargets(set),
     };
   }
 }

@@ -85,7 +85,7 @@ void TargetsStage::loadTrajectories(core::TargetSet& set, const std::string& bas
   }
 }
 
-void TargetsStage::setTargets(std::optional<core::TargetSet> set) {
+std::string TargetsStage::setTargets(std::optional<core::TargetSet> set) {
   std::vector<int> channels;
   bool any_contour = false;
   if (set) {
@@ -114,7 +114,7 @@ void TargetsStage::setTargets(std::optional<core::TargetSet> set) {
   if (set) scorer_.emplace(std::move(*set));
   channel_ = std::move(channels);
   any_contour_ = any_contour;
-  announce_ = true;
+  return setMessageLocked();
 }
 
 bool TargetsStage::control(TargetControl what, std::string& why) {
@@ -160,10 +160,6 @@ std::string TargetsStage::setMessage() const {
 
 void TargetsStage::process(PipelineFrame& frame) {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (announce_) {
-    frame.target_set_message = setMessageLocked();
-    announce_ = false;
-  }
   if (!scorer_) return;
   const core::TargetSet& set = scorer_->set();
   constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();

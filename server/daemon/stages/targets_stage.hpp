@@ -33,7 +33,9 @@ class TargetsStage : public Stage {
   // Replaces the target set (nullopt: none). Throws core::TargetSetError naming the field when
   // a target's sensor is no sensor name or role of the layout, or a contour target has no rig.
   // Path targets from a recording must have their trajectory filled (loadTrajectories).
-  void setTargets(std::optional<core::TargetSet> set);
+  // Returns the new `target_set` message, for the caller to send at once (the daemon hands it
+  // to the hub and the log).
+  std::string setTargets(std::optional<core::TargetSet> set);
   // Reads each recorded path's .pos file (the layout's channel of its sensor, in the file's own
   // coordinates: give a head-corrected file when serve streams head coordinates). Throws
   // protocol::FormatError for a bad file, core::TargetSetError for an unknown sensor or a file
@@ -43,7 +45,8 @@ class TargetsStage : public Stage {
   bool control(TargetControl what, std::string& why);
   // {"active": bool, "targets": N, "state": "...", "trial": k, "trials": n} for the status.
   std::string summaryJson() const;
-  // The `target_set` message of the current set ("" when none).
+  // The `target_set` message of the current set ("" when none). With each sequence_end event
+  // the stage also puts it in the frame (the state changed to done).
   std::string setMessage() const;
 
  private:
@@ -56,7 +59,6 @@ class TargetsStage : public Stage {
   std::optional<core::TargetScorer> scorer_;
   std::vector<int> channel_;       // per target: the layout channel (-1 for contour targets)
   bool any_contour_ = false;
-  bool announce_ = false;          // the set changed: send a target_set message with the next frame
   // Per-frame scratch (processing thread).
   std::vector<Eigen::Vector3d> sensor_mm_;
   std::vector<Eigen::Vector4d> section_;

@@ -143,6 +143,8 @@ export class Controls {
     if (tag === 'INPUT' && ev.target.type !== 'range' && ev.target.type !== 'checkbox') return;
     if (tag === 'SELECT' || document.querySelector('dialog[open]') || ev.ctrlKey || ev.metaKey || ev.altKey) return;
     const k = ev.key;
+    // space and Enter on a control of the biofeedback panel press that control, not play/pause
+    if ((k === ' ' || k === 'Enter') && ev.target?.closest?.('#panel-bio')) return;
     const speeds = [...this.el.speed.options].map((o) => Number(o.value)).filter((x) => x > 0);
     const act = {
       ' ': () => this.togglePause(),

@@ -21,6 +21,8 @@ export class Midsagittal {
     this.jawLine = null;
     this.target = null; this.targetN = 0;
     this.distance = { meanMm: NaN, maxMm: NaN };
+    this.overlays = []; // (ctx, X, Z, s) → draws over the contours, under the coils (targets)
+    this.xf = null; // the last draw's mm → pixel mapping, for clicks
     this.dirty = true;
     new ResizeObserver(() => { this.resize(); }).observe(canvas);
     this.resize();
@@ -91,12 +93,17 @@ export class Midsagittal {
   }
   clearTarget() { this.target = null; this.targetN = 0; this.distance = { meanMm: NaN, maxMm: NaN }; this.dirty = true; }
 
+  // CSS pixels of the canvas → midsagittal (x, z) mm (null before the first draw), and back
+  toMm(px, py) { const t = this.xf; return t ? { x: (px - t.ox) / t.s, z: (t.oz - py) / t.s } : null; }
+  toPx(x, z) { const t = this.xf; return t ? { px: t.ox + t.s * x, py: t.oz - t.s * z } : null; }
+
   draw(coils) {
     const { ctx, dpr, cssW: W, cssH: H } = this;
     const v = this.view;
     const s = Math.min(W / (v.x1 - v.x0), H / (v.z1 - v.z0));
     const ox = (W - s * (v.x1 - v.x0)) / 2 - s * v.x0, oz = (H - s * (v.z1 - v.z0)) / 2 + s * v.z1;
     const X = (x) => ox + s * x, Z = (z) => oz - s * z;
+    this.xf = { ox, oz, s };
     ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
     ctx.fillStyle = '#0f141a'; ctx.fillRect(0, 0, W, H);
 
@@ -136,6 +143,7 @@ export class Midsagittal {
     polyline(this.jawLine, '#d8cfbd', 1.8);
     if (this.target) segs(this.target, this.targetN, '#4aa3ff', 1.6, [5, 4]);
     segs(this.tongueSegs, this.tongueN, '#ef7b86', 2.4);
+    for (const o of this.overlays) o(ctx, X, Z, s);
 
     // lips: a soft shape at each lip coil
     if (coils && this.sensors) {

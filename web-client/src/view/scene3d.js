@@ -233,6 +233,13 @@ export class Scene3D {
     this.setPreset('oblique');
   }
 
+  // the WebGL renderer string of this view's context (e.g. SwiftShader), for reports
+  rendererName() {
+    const gl = this.renderer.getContext();
+    const ext = gl.getExtension('WEBGL_debug_renderer_info');
+    return String(ext ? gl.getParameter(ext.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER));
+  }
+
   render(force = false) {
     if (!this.dirty && !force) return false;
     const now = performance.now();
