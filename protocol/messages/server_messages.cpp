@@ -15,6 +15,7 @@ json makeHello(const SessionInfo& s) {
   streams.push_back("status");
   if (s.live_palate) streams.push_back("palate");
   if (s.targets) streams.push_back("targets");
+  if (s.template_tongue) streams.push_back("template");
   json hello = {{"type", "hello"},
                 {"server", s.server},
                 {"protocol", kProtocolVersion},

@@ -47,6 +47,7 @@ struct SessionInfo {
   std::optional<ReplayInfo> replay;
   bool live_palate = false;  // the `palate` stream is offered
   bool targets = false;      // the `targets` stream is offered (docs/biofeedback.md)
+  bool template_tongue = false;  // the `template` stream is offered (template_start)
 };
 
 // The hello object (also served as /api/session).

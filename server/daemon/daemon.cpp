@@ -326,6 +326,7 @@ nlohmann::json Daemon::session() {
   s.rig = processor_->rigInfo();
   s.live_palate = processor_->livePalate();
   s.targets = processor_->targets() != nullptr;
+  s.template_tongue = pipeline_options_.has_value();
   nlohmann::json hello = protocol::makeHello(s);
   hello["coordinates"] = toString(config_.pipeline.coordinates);
   hello["layout"] = layout_.name;
