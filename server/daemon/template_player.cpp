@@ -64,7 +64,9 @@ TemplatePlayer::TemplatePlayer(const std::string& file, const core::SensorLayout
 
 bool TemplatePlayer::step(double t_s, PipelineFrame& out) {
   const auto n = static_cast<long long>(frames_.size());
-  long long k = static_cast<long long>(std::floor(std::max(0.0, t_s) * rate_hz_));
+  // The small bias keeps a time that is k periods up to rounding (24/200 - 23/200 = 0.00499..)
+  // on sample k.
+  long long k = static_cast<long long>(std::floor(std::max(0.0, t_s) * rate_hz_ + 1e-6));
   const int loops = static_cast<int>(k / n);
   k = loop_ ? k % n : std::min(k, n - 1);
   if (static_cast<std::size_t>(k) == last_ && loops == loops_) return false;

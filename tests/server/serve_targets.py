@@ -15,6 +15,9 @@ serve` replaying the built-in session with the recorder on.
   4. Errors: a bad target set gets a failed ack naming the field (the set in force stays); with a
      control token, a targets message without it is refused; `serve --targets BAD` exits 1
      naming the field.
+  5. The template tongue: part 1's recording played by template_start in a second serve; its
+     samples follow the live frames one for one, its coils are those part 1 streamed for the
+     same frames, its mesh arrives as binary kind 3; bad files are refused; template_stop ends it.
 
     serve_targets.py EMALIVE
 Exit 77 (skipped) without python3-websockets.
@@ -230,6 +233,77 @@ def report_rows(log):
     return {r["target"]: r for r in csv.DictReader(io.StringIO(p.stdout))}, p
 
 
+def template_part(rec, first_client):
+    side = json.load(open(os.path.join(rec, "0001.json")))
+    cfg = os.path.join(WORK, "template.json")
+    json.dump({"recording": {"dir": rec}, "http": {"port": 0}}, open(cfg, "w"))
+    serve, port, _ = start_serve("--config", cfg)
+
+    async def run():
+        async with websockets.connect("ws://127.0.0.1:%d/" % port, max_size=None) as ws:
+            hello = json.loads(await ws.recv())
+            check("template" in hello["streams"], "hello offers the template stream", hello["streams"])
+            c = Client(ws)
+            for bad, why in (("../0001.amp", "without '..'"), ("nosuch.amp", "no recording 'nosuch.amp'")):
+                a = await c.ack({"type": "command", "id": "bad-" + bad, "name": "template_start", "args": {"file": bad}})
+                check(a and not a["ok"] and a["code"] == "bad_message" and why in a["error"], "template_start refuses %s" % bad, a)
+            templates, meshes = [], []
+            await ws.send(json.dumps({"type": "subscribe", "streams": ["template"], "format": "json"}))
+            a = await c.ack({"type": "command", "id": "tpl", "name": "template_start", "args": {"file": "0001.amp"}})
+            check(a and a["ok"] and abs(a["result"]["duration_s"] - side["frames"] / 200.0) < 1e-6,
+                  "template_start plays a recording of the recording folder", a)
+            end = time.time() + 3
+            while time.time() < end:
+                m = await ws.recv()
+                if isinstance(m, bytes):
+                    if m[0] == 3:
+                        meshes.append(m)
+                    continue
+                j = json.loads(m)
+                if j["type"] == "template":
+                    templates.append(j)
+            bad_steps = [(a["seq"], a["sample"], b["seq"], b["sample"]) for a, b in zip(templates, templates[1:])
+                         if b["sample"] != a["sample"] + (b["seq"] - a["seq"])]
+            ok_step = not bad_steps
+            if bad_steps:
+                print("steps (seq, sample) -> (seq, sample) off: %s" % bad_steps[:5])
+            check(len(templates) > 100 and ok_step, "template samples follow the live frames one for one",
+                  "%d messages, samples %s..%s" % (len(templates), templates[0]["sample"] if templates else None,
+                                                  templates[-1]["sample"] if templates else None))
+            first_seq = side.get("first_seq", 0)
+            worst, compared = 0.0, 0
+            for t in templates:
+                live = first_client.coils.get(first_seq + t["sample"])
+                if not live:
+                    continue
+                for a_, b_ in zip(t["sensors"], live["sensors"]):
+                    if a_["pos"][0] is not None and b_["pos"][0] is not None:
+                        worst = max(worst, math.dist(a_["pos"], b_["pos"]))
+                compared += 1
+            check(compared > 100 and worst < 1e-3, "the template's coils are those streamed live for the same frames",
+                  "%d frames compared, worst %.2g mm" % (compared, worst))
+            V = hello["rig"]["tongue_vertices"]
+            check(meshes and all(len(m) == 48 + 80 + 12 * V for m in meshes), "the template mesh arrives as binary kind 3",
+                  "%d messages, %s bytes" % (len(meshes), len(meshes[0]) if meshes else None))
+            a = await c.ack({"type": "command", "id": "stop", "name": "template_stop"})
+            check(a and a["ok"], "template_stop is acked", a)
+            n = 0
+            end = time.time() + 0.5
+            while time.time() < end:
+                try:
+                    m = await asyncio.wait_for(ws.recv(), 0.5)
+                except asyncio.TimeoutError:
+                    break
+                if not isinstance(m, bytes) and json.loads(m)["type"] == "template":
+                    n += 1
+            check(n <= 2, "no template after template_stop", "%d after the stop" % n)
+
+    try:
+        asyncio.run(run())
+    finally:
+        stop(serve)
+
+
 def main():
     rec = os.path.join(WORK, "rec")
     serve, port, log = start_serve("--record", rec)
@@ -290,6 +364,8 @@ def main():
     p = subprocess.run([EMALIVE, "serve", "--port", "0", "--targets", bad], capture_output=True, text=True, timeout=60)
     check(p.returncode == 1 and "targets[0].center_mm" in p.stderr, "serve --targets with a bad file exits 1 naming the field",
           "exit %d: %s" % (p.returncode, p.stderr.strip()[:160]))
+
+    template_part(rec, client)
 
     if failures:
         print("FAILED: %d check(s); work folder %s" % (len(failures), WORK))
