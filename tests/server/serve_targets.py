@@ -31,6 +31,8 @@ except ImportError:
     sys.exit(77)
 
 EMALIVE = os.path.abspath(sys.argv[1])
+# Set by scripts/test.sh in the sanitizer stages: the server may fall behind the 200 Hz replay.
+UNDER_SANITIZER = bool(os.environ.get("EMALIVE_UNDER_SANITIZER"))
 WORK = tempfile.mkdtemp(prefix="emalive-targets-")
 failures = []
 
@@ -151,24 +153,40 @@ async def part_free_and_sequence(port, rec_dir):
         await c.pump(None, 6.0)
         check(c.sets and c.sets[-1]["set"]["targets"][0]["name"] == "here", "subscribers get the target_set message")
 
-        # 1. every event, exactly where the rules put it on the streamed coil frames.
-        scored = sorted(c.targets)
-        first = next((s for s in scored if not c.targets[s]["targets"][0]["inside"]), None)
-        last = scored[-1]
-        contiguous = all(s in c.coils for s in range(first, last + 1))
-        check(contiguous, "the client got every coil frame of the scored window",
-              "%d..%d, %d missing" % (first, last, sum(1 for s in range(first, last + 1) if s not in c.coils)))
-        want, ambiguous = model_events(c, centre, radius, dwell, first, last)
-        # After frame `first` the target is left (outside); a leave at `first` itself ends an entry
-        # that began before the window.
-        got = [(e["event"], e["seq"]) for e in c.events if first < e["seq"] <= last and e["event"] in ("enter", "leave", "hit")]
+        # 1. every event, exactly where the rules put it on the streamed coil frames. Checked over
+        # each run of consecutive frames the client got, from a frame outside the target on (the
+        # state after it depends on nothing earlier); without a sanitizer the whole window is one
+        # run. Under one the server may fall behind and skip frames for this client by policy.
+        scored = sorted(s for s in c.targets if s in c.coils)
+        runs, run = [], []
+        for s_ in scored:
+            if run and s_ != run[-1] + 1:
+                runs.append(run)
+                run = []
+            run.append(s_)
+        if run:
+            runs.append(run)
+        missing = (scored[-1] - scored[0] + 1 - len(scored)) if scored else -1
+        check(scored and (missing == 0 or UNDER_SANITIZER), "the client got every coil frame of the scored window",
+              "%d..%d, %d missing%s" % (scored[0], scored[-1], missing, " (sanitizer: checked per run)" if missing else ""))
+        got, want, checked = [], [], 0
+        for run in runs:
+            first = next((s_ for s_ in run if not c.targets[s_]["targets"][0]["inside"]), None)
+            if first is None or first == run[-1]:
+                continue
+            w, ambiguous = model_events(c, centre, radius, dwell, first, run[-1])
+            want += w
+            # After frame `first` the target is left (outside); a leave at `first` itself ends an
+            # entry that began before.
+            got += [(e["event"], e["seq"]) for e in c.events
+                    if first < e["seq"] <= run[-1] and e["event"] in ("enter", "leave", "hit")]
+            checked += run[-1] - first
         same = got == want
         if not same:
-            print("frames within 1e-3 mm of the radius: %s" % sorted(ambiguous)[:10])
             print("got  %s\nwant %s" % (got[:8], want[:8]))
-        check(same and len(want) >= 6, "enter/hit/leave events equal the rules applied to the coil stream",
-              "%d events (%d enter, %d hit), first diff at %s" % (
-                  len(got), sum(1 for e in got if e[0] == "enter"), sum(1 for e in got if e[0] == "hit"),
+        check(same and len(want) >= 6 and checked >= 400, "enter/hit/leave events equal the rules applied to the coil stream",
+              "%d frames in %d runs, %d events (%d enter, %d hit), first diff at %s" % (
+                  checked, len(runs), len(got), sum(1 for e in got if e[0] == "enter"), sum(1 for e in got if e[0] == "hit"),
                   next((i for i, (x, y) in enumerate(zip(got, want)) if x != y), None)))
         check(any(e[0] == "enter" for e in want) and sum(1 for e in want if e[0] == "hit") < sum(1 for e in want if e[0] == "enter"),
               "the window has entries shorter than the dwell (no hit) and longer (hit)")
@@ -280,8 +298,15 @@ def template_part(rec, first_client):
                     if a_["pos"][0] is not None and b_["pos"][0] is not None:
                         worst = max(worst, math.dist(a_["pos"], b_["pos"]))
                 compared += 1
-            check(compared > 100 and worst < 1e-3, "the template's coils are those streamed live for the same frames",
-                  "%d frames compared, worst %.2g mm" % (compared, worst))
+            # The template's solver runs sample by sample like the live one: the same input from
+            # the same state, the same poses. Only if the template had to skip samples (a server
+            # behind the live rate under a sanitizer) do its trackers start elsewhere, and then
+            # converge to the same minimum within the solver's tolerance, not bit for bit.
+            skipped = any(b["sample"] - a["sample"] > 1 for a, b in zip(templates, templates[1:]))
+            bound = 0.05 if skipped else 1e-3
+            check(compared > 100 and worst < bound, "the template's coils are those streamed live for the same frames",
+                  "%d frames compared, worst %.2g mm (bound %g%s)" % (compared, worst, bound,
+                                                                     ", samples skipped" if skipped else ""))
             V = hello["rig"]["tongue_vertices"]
             check(meshes and all(len(m) == 48 + 80 + 12 * V for m in meshes), "the template mesh arrives as binary kind 3",
                   "%d messages, %s bytes" % (len(meshes), len(meshes[0]) if meshes else None))
