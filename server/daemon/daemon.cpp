@@ -635,7 +635,7 @@ void Daemon::playTemplate(const protocol::Frame& frame, PublishedFrame& out) {
                                         {"t_device", frame.t_device_s},
                                         {"t_template", double(template_->sample()) / template_->rateHz()},
                                         {"sample", template_->sample()},
-                                        {"loop", template_->loops()},
+                                        {"loops", template_->loops()},
                                         {"sensors", std::move(sensors)}}
                              .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   if (template_frame_.mesh) out.template_mesh = protocol::encodeTemplateMesh(out.times, *template_frame_.mesh);
@@ -648,7 +648,8 @@ nlohmann::json Daemon::templateStatus() {
           {"file", recordingRelative(template_->file())},
           {"duration_s", template_->durationS()},
           {"t_template", double(template_->sample()) / template_->rateHz()},
-          {"loop", template_->loops()}};
+          {"loop", template_->looping()},
+          {"loops", template_->loops()}};
 }
 
 void Daemon::announceTargetSet(std::string message) {

@@ -33,9 +33,10 @@ class TemplatePlayer {
   double rateHz() const { return rate_hz_; }
   std::size_t samples() const { return frames_.size(); }
   const std::string& file() const { return file_; }
-  int loops() const { return loops_; }
-  // The sample shown last (0-based).
-  std::size_t sample() const { return last_; }
+  int loops() const { return loops_; }  // how many times it has played through
+  bool looping() const { return loop_; }
+  // The sample shown last (0-based; 0 before the first step).
+  std::size_t sample() const { return last_ == kNone ? 0 : last_; }
 
  private:
   std::string file_;
@@ -43,7 +44,8 @@ class TemplatePlayer {
   bool loop_ = true;
   std::vector<protocol::Frame> frames_;
   std::unique_ptr<StagePipeline> pipeline_;
-  std::size_t last_ = static_cast<std::size_t>(-1);
+  static constexpr std::size_t kNone = static_cast<std::size_t>(-1);
+  std::size_t last_ = kNone;
   int loops_ = 0;
 };
 

@@ -10,6 +10,7 @@ import { launch, chromiumMissing } from './browser.mjs';
 import { ROOT, DIST, useMock, serveUnavailable, freePort, ServerProcess } from './server.mjs';
 import { runNetworkSourceTests, networkSourceTestCount } from './network_sources.mjs';
 import { runTargetsTests, targetsTestCount } from './targets.mjs';
+import { runTemplateTests, templateTestCount } from './template.mjs';
 
 const ARTIFACTS = process.env.EMALIVE_E2E_ARTIFACTS || join(ROOT, 'build', 'e2e-artifacts');
 const strict = process.env.EMALIVE_E2E_STRICT === '1';
@@ -379,9 +380,9 @@ test('midsagittal palate and jaw are open oral contours; a live palate message i
 // ------------------------------------------------------------------ runner
 async function main() {
   const why = serveUnavailable();
-  if (why) return skipAll(why, tests.length + networkSourceTestCount + targetsTestCount());
+  if (why) return skipAll(why, tests.length + networkSourceTestCount + targetsTestCount() + templateTestCount());
   const noBrowser = chromiumMissing();
-  if (noBrowser) return skipAll(noBrowser, tests.length + networkSourceTestCount + targetsTestCount());
+  if (noBrowser) return skipAll(noBrowser, tests.length + networkSourceTestCount + targetsTestCount() + templateTestCount());
   if (!existsSync(join(DIST, 'index.html'))) {
     console.log(`not ok - ${DIST}/index.html missing: run npm run build in web-client/`); results.failed++; return summary();
   }
@@ -426,6 +427,10 @@ async function main() {
   }
   { // biofeedback: targets placed, sent, scored; a sequence; latency (targets.mjs)
     const r = await runTargetsTests(ARTIFACTS);
+    results.passed += r.passed; results.failed += r.failed; results.skipped += r.skipped;
+  }
+  if (!useMock) { // the template tongue: a recording made by serve, played as a ghost (template.mjs)
+    const r = await runTemplateTests(ARTIFACTS);
     results.passed += r.passed; results.failed += r.failed; results.skipped += r.skipped;
   }
   // the token test records into serve's default folder: remove it when this run created it

@@ -10,10 +10,10 @@
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { launch } from './browser.mjs';
+import { runOnPage, Skip } from './page_tests.mjs';
 import { DIST, freePort, ServerProcess } from './server.mjs';
 
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-class Skip extends Error {}
 function assert(cond, msg) { if (!cond) throw new Error(msg); }
 const pct = (a, p) => { if (!a.length) return NaN; const s = a.slice().sort((x, y) => x - y); return s[Math.min(s.length - 1, Math.floor(p * s.length))]; };
 
@@ -229,20 +229,7 @@ export async function runTargetsTests(artifacts) {
     page.on('pageerror', (e) => consoleLog.push(e.message));
     ctx = { page, artifacts, hello: null };
     await page.goto(`http://127.0.0.1:${port}/`);
-    let skipRest = '';
-    for (const t of tests) {
-      if (skipRest) { console.log(`ok - targets: ${t.name} # SKIP ${skipRest}`); results.skipped++; continue; }
-      const t0 = Date.now();
-      try {
-        await t.fn();
-        console.log(`ok - targets: ${t.name} (${Date.now() - t0} ms)`); results.passed++;
-      } catch (e) {
-        if (e instanceof Skip) { console.log(`ok - targets: ${t.name} # SKIP ${e.message}`); results.skipped++; skipRest = e.message; continue; }
-        console.log(`not ok - targets: ${t.name}: ${e.message}`); results.failed++;
-        await page.screenshot({ path: join(artifacts, `failed-targets-${tests.indexOf(t)}.png`) }).catch(() => {});
-        if (t === tests[0] || t === tests[1]) skipRest = 'an earlier targets test failed';
-      }
-    }
+    await runOnPage('targets', tests, page, artifacts, results);
     if (consoleLog.length) { console.log(`not ok - targets: page errors: ${consoleLog.join('; ')}`); results.failed++; }
   } catch (e) {
     console.log(`not ok - targets: ${e.message}; see ${logPath}`); results.failed++;

@@ -5,6 +5,9 @@
 import { classify, checkHello, parseStatus, parsePalateMessage, subscribeMessage, pingMessage, commandMessage, parseMeshTopology } from './protocol/messages.js';
 import { CoilFrame, decodeCoils, decodeCoilsJson, STATUS_NAMES } from './protocol/coils_decoder.js';
 import { MeshDecoder } from './protocol/mesh_decoder.js';
+import { KIND_TEMPLATE_MESH } from './protocol/binary_header.js';
+import { parseTemplateMessage, parseTemplateStatus } from './protocol/template.js';
+import { TemplatePanel } from './view/template_panel.js';
 import { BvhStream } from './protocol/bvh.js';
 import { ClockSync } from './protocol/clock.js';
 import { CoilHistory, SeqTracker } from './state/history.js';
@@ -22,7 +25,8 @@ import { ScorePanel } from './view/score_panel.js';
 import { TargetEditor } from './view/target_editor.js';
 
 const HISTORY_S = 30;
-const STREAMS = ['coils', 'status', 'bvh', 'mesh', 'palate', 'targets'];
+const STREAMS = ['coils', 'status', 'bvh', 'mesh', 'palate', 'targets', 'template'];
+const TEMPLATE_STALE_MS = 1000; // the ghost hides when no template message arrived for this long
 const LATENCY_SAMPLES = 4096;
 const T_RECEIVED_SLOTS = 1024; // seq → t_received of the last coil frames (the targets message has no t_received)
 const nowS = () => (performance.timeOrigin + performance.now()) / 1000;
@@ -33,7 +37,7 @@ export class App {
     this.stats = { frames: 0, lastSeq: -1, dropped: 0, decodeMs: 0, latencyMs: NaN, fps: 0,
       rxFps: 0, meshFrames: 0, bvhFrames: 0, rendered: 0, superseded: 0, serverSkipped: 0, discontinuities: 0,
       decodeErrors: 0, palateMessages: 0, render3dMs: 0, clockOffsetMs: NaN, rttMs: NaN, reconnects: 0, connection: 'idle',
-      targetFrames: 0, targetEvents: 0, targetLatencyMs: NaN };
+      targetFrames: 0, targetEvents: 0, targetLatencyMs: NaN, templateFrames: 0, templateMeshFrames: 0 };
     this.coils = new CoilFrame(16);
     this.mesh = new MeshDecoder(0);
     this.bvh = new BvhStream();
@@ -50,6 +54,10 @@ export class App {
     // display-only smoothing of the drawn coils (never what is sent, scored or plotted)
     this.smooth = new OneEuroVec3(16, SMOOTHING.medium); this.smoothOn = false;
     this.displayCoils = new CoilFrame(16);
+    // the template tongue (a ghost): its own mesh decoder (kind 3), the last template message,
+    // the server's template status; shown while active and fresh (TEMPLATE_STALE_MS)
+    this.tplMesh = new MeshDecoder(0, { kind: KIND_TEMPLATE_MESH });
+    this.tpl = { status: null, sample: null, lastAt: -Infinity, meshNew: false, coilsNew: false, visible: false };
 
     this.mid = new Midsagittal(document.getElementById('midsagittal'), document.getElementById('mid-legend'));
     this.plots = new Plots(document.getElementById('plots'), document.getElementById('readout'));
@@ -57,6 +65,7 @@ export class App {
     this.controls = new Controls(this);
     this.scorePanel = new ScorePanel(this.targets);
     this.editor = new TargetEditor(this);
+    this.templatePanel = new TemplatePanel(this);
     this.mid.overlays.push((ctx, X, Z, s) => drawTargets2d(ctx, X, Z, s, this.targets, performance.now()),
       (ctx, X, Z, s) => this.editor.drawDraft(ctx, X, Z, s));
     this.setupSmoothing();
@@ -67,6 +76,13 @@ export class App {
     if (!this.scene) this.controls.showWebglMessage(webglError || 'WebGL is unavailable.');
     this.targets3d = null;
     if (this.scene) import('./view/targets3d.js').then((m) => { this.targets3d = new m.Targets3D(this.scene); this.targets.version++; });
+    this.template3d = null;
+    if (this.scene) import('./view/template3d.js').then((m) => {
+      this.template3d = new m.Template3D(this.scene);
+      if (this.info) this.template3d.setSensors(this.info);
+      if (this.topology) this.template3d.setTopology(this.topology, this.tplMesh.positions);
+      this.tpl.meshNew = this.tplMesh.keyframes > 0; this.tpl.coilsNew = Boolean(this.tpl.sample); // drawTemplate applies the visibility
+    });
 
     this.connection = new Connection(this.wsUrl, {
       onOpen: () => {},
@@ -93,10 +109,12 @@ export class App {
         case 'hello': return this.onHello(msg);
         case 'status': this.status = msg; this.statusInfo = parseStatus(msg); this.stats.serverSkipped = this.statusInfo.clientSkipped; this.statusBar.dirty = true; this.controls.fromStatus(msg);
           if (msg.targets) this.targets.applySummary(parseTargetsSummary(msg.targets));
+          if (msg.template) this.tpl.status = parseTemplateStatus(msg.template);
           return;
         case 'target_set': { const m2 = parseTargetSetMessage(msg); this.targets.applySet(m2); this.editor.fromServerSet(m2.set); this.mid.dirty = true; return; }
         case 'targets': this.targets.applyFrame(parseTargetsFrame(msg)); this.stats.targetFrames++; return;
         case 'target_event': this.targets.applyEvent(parseTargetEvent(msg), performance.now()); this.stats.targetEvents++; return;
+        case 'template': this.tpl.sample = parseTemplateMessage(msg); this.tpl.lastAt = performance.now(); this.tpl.coilsNew = true; this.stats.templateFrames++; return;
         case 'palate': { const p = parsePalateMessage(msg); this.livePalate = p; this.stats.palateMessages++; this.mid.setLivePalate(p.contour); return; }
         case 'coils': { const t0 = performance.now(); decodeCoilsJson(msg, this.coils); this.afterCoils(performance.now() - t0); return; }
         case 'pong': this.clock.addSample(msg.t_client, msg.t_server, nowS()); this.stats.clockOffsetMs = this.clock.offset * 1000; this.stats.rttMs = this.clock.rtt * 1000; return;
@@ -118,6 +136,13 @@ export class App {
       try { this.mesh.decode(buf); } catch (e) { this.resubscribeForKeyframe(); throw e; }
       this.stats.meshFrames++;
       this.meshNew = true;
+      this.decodeAcc += performance.now() - t0; this.decodeCount++;
+      return;
+    }
+    if (kind === KIND_TEMPLATE_MESH) { // always a float32 keyframe: nothing to resynchronise after an error
+      this.tplMesh.decode(buf);
+      this.stats.templateMeshFrames++;
+      this.tpl.lastAt = performance.now(); this.tpl.meshNew = true;
       this.decodeAcc += performance.now() - t0; this.decodeCount++;
       return;
     }
@@ -158,12 +183,15 @@ export class App {
     this.seq.reset(); this.lastDisc = 0; this.clock.reset();
     this.livePalate = null; this.mid.setLivePalate(null);
     this.targets.reset(); // the server sends its target_set right after the subscribe
+    this.tpl.status = null; this.tpl.sample = null; this.tpl.lastAt = -Infinity; // a new session: its status tells
     this.info = classifySensors(this.hello.sensors, this.hello.referenceSensors);
     this.history = new CoilHistory(this.info.length, Math.ceil(HISTORY_S * this.subscribedRate() * 1.2) + 16);
     const keep = (this.plotSelection || []).filter((i) => i < this.info.length);
     this.plots.configure(this.info, this.history, keep.length ? keep : defaultPlotSensors(this.info));
     this.controls.fromHello(this.hello, this.info);
     this.editor.fromHello(this.hello, this.info);
+    this.templatePanel.fromHello(this.hello);
+    this.template3d?.setSensors(this.info);
     this.mid.setSensors(this.info);
     this.scene?.setSensors(this.info);
     this.statusBar.dirty = true;
@@ -194,6 +222,9 @@ export class App {
     // seed with the rest pose until the first mesh message arrives
     if (this.stats.meshFrames === 0) this.mesh.positions.set(this.topology.tongue.vertices);
     this.scene?.setTopology(this.topology, this.mesh.positions);
+    if (this.tplMesh.vertexCount !== this.topology.tongue.vertexCount) this.tplMesh.resize(this.topology.tongue.vertexCount);
+    this.template3d?.setTopology(this.topology, this.tplMesh.positions);
+    this.tpl.meshNew = this.tplMesh.keyframes > 0;
     this.mid.setTopology(this.topology);
     this.mid.update(this.mesh.positions, this.stats.meshFrames ? this.mesh.jaw : IDENTITY_JAW);
     this.meshNew = true;
@@ -263,6 +294,31 @@ export class App {
     return ack;
   }
 
+  // a template_start / template_stop ack: shown or hidden at once, not at the next status
+  templateFromAck(t) {
+    this.tpl.status = { ...(this.tpl.status || {}), ...t };
+    if (!t.active) { this.tpl.sample = null; this.tpl.lastAt = -Infinity; }
+  }
+
+  // the ghost is shown while the server says the template plays and its messages keep coming
+  templateShown(now) {
+    const T = this.tpl;
+    return T.status?.active !== false && now - T.lastAt < TEMPLATE_STALE_MS;
+  }
+
+  drawTemplate(now) {
+    const T = this.tpl, g3 = this.template3d;
+    if (this.topology && g3 && g3.attr && g3.attr.array !== this.tplMesh.positions) g3.setTopology(this.topology, this.tplMesh.positions); // the decoder reallocated
+    if (T.meshNew && this.topology) {
+      if (this.tplMesh.vertexCount === this.topology.tongue.vertexCount) { g3?.meshChanged(); this.mid.updateGhost(this.tplMesh.positions); }
+      else this.statusBar.message(`template mesh: ${this.tplMesh.vertexCount} vertices, /api/mesh's tongue has ${this.topology.tongue.vertexCount}`);
+      T.meshNew = false;
+    }
+    if (T.coilsNew && T.sample) { g3?.setCoils(T.sample); this.mid.setGhostCoils(T.sample); T.coilsNew = false; }
+    const vis = this.templateShown(now);
+    if (vis !== T.visible || (g3 && g3.group.visible !== vis)) { T.visible = vis; g3?.setVisible(vis); this.mid.setGhostVisible(vis); }
+  }
+
   onAck(msg) {
     const p = this.pending.get(msg.id);
     if (!p) return;
@@ -297,6 +353,7 @@ export class App {
       }
     }
     const T = this.targets, now = performance.now();
+    this.drawTemplate(now);
     const targetsNew = T.frameNew;
     if (targetsNew || T.version !== this.targetsVersion || T.anyCue(now)) {
       this.targetsVersion = T.version; T.frameNew = false;
@@ -331,7 +388,7 @@ export class App {
       this.fpsWindow = { t, rendered: 0, received: 0 };
       this.statusBar.dirty = true;
     }
-    if (t - this.lastPlot > 66) { this.plots.update(this.coils, STATUS_NAMES); this.lastPlot = t; this.controls.updateTargetReadout(); this.scorePanel.render(now); this.showSmoothingDelay(); }
+    if (t - this.lastPlot > 66) { this.plots.update(this.coils, STATUS_NAMES); this.lastPlot = t; this.controls.updateTargetReadout(); this.scorePanel.render(now); this.templatePanel.render(); this.showSmoothingDelay(); }
     if (t - this.lastStatusBar > 250 && this.statusBar.dirty) { this.statusBar.render(); this.lastStatusBar = t; }
   }
 
@@ -395,6 +452,18 @@ export class App {
       glRenderer: () => (app.scene ? app.scene.rendererName() : ''),
       midsagittalPixel: (x, z) => app.mid.toPx(x, z),
       sendTargets: (set) => app.sendTargets(set),
+      // the template tongue: status, the last template message, what is drawn of the ghost
+      template: () => {
+        const T = app.tpl, g = app.template3d?.info() || { visible: false, meshVisible: false, rings: 0 };
+        const p = app.tplMesh.positions;
+        let checksum = 0; for (let i = 0; i < p.length; i++) checksum += p[i] * ((i % 7) + 1);
+        return { status: T.status, shown: T.visible,
+          sample: T.sample ? { seq: T.sample.seq, tTemplate: T.sample.tTemplate, sample: T.sample.sample, loop: T.sample.loop, sensors: T.sample.sensors.length } : null,
+          ghost: { ...g, vertexCount: app.tplMesh.keyframes ? app.tplMesh.vertexCount : 0, checksum, midSegments: T.visible ? app.mid.ghostN : 0,
+            midCoils: T.visible && app.mid.ghostCoils ? app.mid.ghostCoils.sensors.filter((c) => c.status <= 1 && !app.mid.ghostSkip.has(c.name)).length : 0 },
+          frames: app.stats.templateFrames, meshFrames: app.stats.templateMeshFrames };
+      },
+      templateStart: (file, loop = true) => { app.templatePanel.el.file.value = file; app.templatePanel.el.loop.checked = loop; return app.templatePanel.start(); },
     };
   }
 }

@@ -5,6 +5,7 @@ import { ProtocolError } from './errors.js';
 export const HEADER_BYTES = 48;
 export const KIND_COILS = 1;
 export const KIND_MESH = 2;
+export const KIND_TEMPLATE_MESH = 3; // the template tongue (docs/biofeedback.md): the kind-2 payload, float32 keyframes only
 export const PROTOCOL_BINARY_VERSION = 1;
 
 // Reads the header into `out` (reused by the caller to avoid allocation) and checks that the
@@ -16,8 +17,8 @@ export function readHeader(view, out = {}) {
   }
   const kind = view.getUint8(0);
   const version = view.getUint8(1);
-  if (kind !== KIND_COILS && kind !== KIND_MESH) {
-    throw new ProtocolError(`kind ${kind} is unknown (expected 1 = coils or 2 = mesh)`, { offset: 0, what: 'binary header' });
+  if (kind !== KIND_COILS && kind !== KIND_MESH && kind !== KIND_TEMPLATE_MESH) {
+    throw new ProtocolError(`kind ${kind} is unknown (expected 1 = coils, 2 = mesh or 3 = template mesh)`, { offset: 0, what: 'binary header' });
   }
   if (version !== PROTOCOL_BINARY_VERSION) {
     throw new ProtocolError(`version ${version} is not supported (expected 1)`, { offset: 1, what: 'binary header' });

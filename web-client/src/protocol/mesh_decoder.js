@@ -2,9 +2,10 @@
 // typed arrays: float32 keyframes, int16 quantised keyframes and int16 deltas against the
 // previous quantised values. The decoder is stateful (deltas need the previous frame); after
 // any error it refuses deltas until the next keyframe, so a lost or bad message can never leave
-// the tongue silently wrong.
+// the tongue silently wrong. `new MeshDecoder(0, { kind: KIND_TEMPLATE_MESH })` decodes the
+// template tongue's kind-3 messages instead: the same payload, float32 keyframes only.
 import { ProtocolError } from './errors.js';
-import { HEADER_BYTES, KIND_MESH, readHeader, asDataView, littleEndianHost } from './binary_header.js';
+import { HEADER_BYTES, KIND_MESH, KIND_TEMPLATE_MESH, readHeader, asDataView, littleEndianHost } from './binary_header.js';
 
 export const MESH_FLAG_INT16 = 1;
 export const MESH_FLAG_KEYFRAME = 2;
@@ -14,7 +15,8 @@ const Q_MAX = 32767;
 const Q_SPAN = 65534;
 
 export class MeshDecoder {
-  constructor(vertexCount = 0) {
+  constructor(vertexCount = 0, { kind = KIND_MESH } = {}) {
+    this.kind = kind;
     this.header = { kind: 0, version: 0, flags: 0, payloadBytes: 0, seq: 0, tDevice: 0, tReceived: 0, tProcessed: 0, tSent: 0 };
     this.jaw = new Float32Array(12);     // row-major 3x4 [R | t], mm
     this.bounds = new Float32Array(6);   // min xyz, max xyz (zeros for float32)
@@ -38,8 +40,9 @@ export class MeshDecoder {
   decode(data) {
     const view = asDataView(data);
     const h = readHeader(view, this.header);
-    const what = 'mesh';
-    if (h.kind !== KIND_MESH) throw new ProtocolError(`kind ${h.kind} is not mesh (2)`, { offset: 0, what });
+    const template = this.kind === KIND_TEMPLATE_MESH;
+    const what = template ? 'template mesh' : 'mesh';
+    if (h.kind !== this.kind) throw new ProtocolError(`kind ${h.kind} is not ${what} (${this.kind})`, { offset: 0, what });
     if (h.payloadBytes < MESH_FIXED_BYTES) {
       throw new ProtocolError(`payload of ${h.payloadBytes} bytes is shorter than the ${MESH_FIXED_BYTES} fixed bytes`, { offset: HEADER_BYTES, what });
     }
@@ -49,6 +52,7 @@ export class MeshDecoder {
     if (h.flags & ~7) throw new ProtocolError(`unknown flag bits 0x${(h.flags & ~7).toString(16)}`, { offset: 2, what });
     if (delta && !int16) throw new ProtocolError('delta flag set on a float32 mesh', { offset: 2, what });
     if (int16 && keyframe === delta) throw new ProtocolError('an int16 mesh must be either a keyframe or a delta', { offset: 2, what });
+    if (template && (int16 || !keyframe)) throw new ProtocolError(`flags 0x${h.flags.toString(16)}: a template mesh is a float32 keyframe (flags 0x2)`, { offset: 2, what });
 
     const p = HEADER_BYTES;
     const v = view.getUint32(p, true);

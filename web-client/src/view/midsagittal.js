@@ -1,6 +1,7 @@
 // The midsagittal 2D view (y = 0, anterior to the right, up is up): tongue contour cut from the
 // deformed mesh, palate contour, jaw cut, lips, coils (projected, with their axis), an optional
-// target contour and the distance to it. Canvas 2D: works without WebGL.
+// target contour and the distance to it; the template tongue (a ghost) as its own cut, dashed
+// violet, with its coils as hollow circles. Canvas 2D: works without WebGL.
 //
 // The palate is an open upper contour, from the first of: /api/mesh's measured palate_contour,
 // the server's live `palate` estimate, the oral boundary of the maxilla mesh's cut (the lingual
@@ -20,6 +21,8 @@ export class Midsagittal {
     this.measuredPalate = null; this.livePalate = null; this.meshPalate = null;
     this.jawLine = null;
     this.target = null; this.targetN = 0;
+    // the template tongue: its cut (same slicing as the live tongue) and coils, drawn while shown
+    this.ghostSegs = new Float32Array(0); this.ghostN = 0; this.ghostVisible = false; this.ghostCoils = null; this.ghostSkip = new Set();
     this.distance = { meanMm: NaN, maxMm: NaN };
     this.overlays = []; // (ctx, X, Z, s) → draws over the contours, under the coils (targets)
     this.xf = null; // the last draw's mm → pixel mapping, for clicks
@@ -38,8 +41,9 @@ export class Midsagittal {
 
   setTopology(topo) {
     this.topo = topo;
-    if (!topo) { this.tongueN = this.jawN = 0; this.jawLine = null; this.measuredPalate = this.meshPalate = null; this.choosePalate(); return; }
+    if (!topo) { this.tongueN = this.jawN = this.ghostN = 0; this.jawLine = null; this.measuredPalate = this.meshPalate = null; this.choosePalate(); return; }
     this.tongueSegs = new Float32Array((topo.tongue.triangles.length / 3) * 4);
+    this.ghostSegs = new Float32Array(this.tongueSegs.length); this.ghostN = 0;
     if (topo.jaw) { this.jawSegs = new Float32Array((topo.jaw.triangles.length / 3) * 4); this.jawWork = new Float32Array(topo.jaw.vertices.length); }
     this.measuredPalate = topo.palateContour && topo.palateContour.length >= 4 ? topo.palateContour : null;
     this.meshPalate = null;
@@ -60,7 +64,19 @@ export class Midsagittal {
     this.dirty = true;
   }
 
-  setSensors(info) { this.sensors = info; this.dirty = true; }
+  setSensors(info) {
+    this.sensors = info; this.dirty = true;
+    this.ghostSkip = new Set(info.filter((s) => s.group === 'reference' || s.group === 'unused').map((s) => s.name));
+  }
+
+  // the template tongue's vertices (a kind-3 message; the live tongue's topology)
+  updateGhost(positions) {
+    if (!this.topo || !positions || positions.length !== this.topo.tongue.vertices.length) { this.ghostN = 0; return; }
+    this.ghostN = sliceMesh(positions, this.topo.tongue.triangles, this.ghostSegs);
+    if (this.ghostVisible) this.dirty = true;
+  }
+  setGhostCoils(sample) { this.ghostCoils = sample; if (this.ghostVisible) this.dirty = true; }
+  setGhostVisible(on) { if (on !== this.ghostVisible) { this.ghostVisible = on; this.dirty = true; } }
 
   // The live palate estimate (a `palate` message); null forgets it (e.g. a new session).
   setLivePalate(contour) { this.livePalate = contour && contour.length >= 4 ? contour : null; this.choosePalate(); }
@@ -142,8 +158,16 @@ export class Midsagittal {
     polyline(this.palateLine, '#aab4c0', 2.2);
     polyline(this.jawLine, '#d8cfbd', 1.8);
     if (this.target) segs(this.target, this.targetN, '#4aa3ff', 1.6, [5, 4]);
+    if (this.ghostVisible) segs(this.ghostSegs, this.ghostN, '#b28cff', 1.8, [6, 4]);
     segs(this.tongueSegs, this.tongueN, '#ef7b86', 2.4);
     for (const o of this.overlays) o(ctx, X, Z, s);
+    if (this.ghostVisible && this.ghostCoils) { // the template's coils: hollow violet circles
+      ctx.strokeStyle = '#b28cff'; ctx.lineWidth = 1.4;
+      for (const c of this.ghostCoils.sensors) {
+        if (c.status > 1 || this.ghostSkip.has(c.name)) continue;
+        ctx.beginPath(); ctx.arc(X(c.pos[0]), Z(c.pos[2]), 4.5, 0, Math.PI * 2); ctx.stroke();
+      }
+    }
 
     // lips: a soft shape at each lip coil
     if (coils && this.sensors) {
@@ -180,6 +204,7 @@ export class Midsagittal {
     // legend
     const items = [];
     if (this.tongueN) items.push(['tongue', '#ef7b86', []]);
+    if (this.ghostVisible && (this.ghostN || this.ghostCoils)) items.push(['template', '#b28cff', [6, 4]]); // beside the tongue: the legend may be cut at the right
     if (this.palateLine) items.push([`palate (${this.palateSource})`, '#aab4c0', []]);
     if (this.jawLine && this.jawLine.length >= 4) items.push(['jaw', '#d8cfbd', []]);
     if (this.target) items.push(['target', '#4aa3ff', [5, 4]]);
