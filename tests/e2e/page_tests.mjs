@@ -22,3 +22,24 @@ export async function runOnPage(suite, tests, page, artifacts, results) {
     }
   }
 }
+
+// `node tests/e2e/SUITE.mjs` on its own (run.mjs runs the suites together): skips with a message
+// when serve or chromium is missing (a failure with EMALIVE_E2E_STRICT=1), else runs `run` with
+// the artefacts folder and exits 1 on a failure.
+export async function runStandalone(suite, testCount, run) {
+  const { mkdirSync } = await import('node:fs');
+  const { ROOT, serveUnavailable } = await import('./server.mjs');
+  const { chromiumMissing } = await import('./browser.mjs');
+  const artifacts = process.env.EMALIVE_E2E_ARTIFACTS || join(ROOT, 'build', 'e2e-artifacts');
+  const strict = process.env.EMALIVE_E2E_STRICT === '1';
+  const why = serveUnavailable() || chromiumMissing();
+  if (why) {
+    console.log(`SKIP ${suite} e2e: ${why}`);
+    console.log(`0 passed, ${strict ? 1 : 0} failed, ${testCount} skipped`);
+    process.exit(strict ? 1 : 0);
+  }
+  mkdirSync(artifacts, { recursive: true });
+  const r = await run(artifacts);
+  console.log(`${r.passed} passed, ${r.failed} failed, ${r.skipped} skipped`);
+  process.exit(r.failed ? 1 : 0);
+}

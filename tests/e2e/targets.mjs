@@ -10,7 +10,7 @@
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { launch } from './browser.mjs';
-import { runOnPage, Skip } from './page_tests.mjs';
+import { runOnPage, runStandalone, Skip } from './page_tests.mjs';
 import { DIST, freePort, ServerProcess } from './server.mjs';
 
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
@@ -139,7 +139,9 @@ test('a 1-trial sequence: Start runs it, the trial ends with a row in the score 
   await page.click('#te-send');
   await waitFor(page, () => window.emalive.targets().set?.sequence && window.emalive.targets().state === 'ready', null, 6000, 'the sequence to be ready');
   assert(/^server accepted 1 target$/.test(await page.textContent('#te-result')), await page.textContent('#te-result'));
-  assert(/ready/.test(await page.textContent('#bio-state')), `state '${await page.textContent('#bio-state')}'`);
+  // The panel's text is rendered on the page's next plot tick, after the state it shows.
+  await waitFor(page, () => /ready/.test(document.getElementById('bio-state').textContent), null, 2000,
+    `'ready' in the sequence state (${await page.textContent('#bio-state')})`);
   await page.click('#seq-start');
   await waitFor(page, () => /start: /.test(document.getElementById('seq-result').textContent), null, 5000, 'the start ack');
   await waitFor(page, () => document.querySelectorAll('#bio-trials tr.ok, #bio-trials tr.miss').length === 1, null, 10000, 'a trial_end row');
@@ -241,15 +243,4 @@ export async function runTargetsTests(artifacts) {
 }
 
 // `node tests/e2e/targets.mjs`: only these tests (run.mjs runs them with the others)
-if (import.meta.url === `file://${process.argv[1]}`) {
-  const { mkdirSync } = await import('node:fs');
-  const { ROOT, serveUnavailable } = await import('./server.mjs');
-  const { chromiumMissing } = await import('./browser.mjs');
-  const artifacts = process.env.EMALIVE_E2E_ARTIFACTS || join(ROOT, 'build', 'e2e-artifacts');
-  const why = serveUnavailable() || chromiumMissing();
-  if (why) { console.log(`SKIP targets e2e: ${why}`); console.log(`0 passed, ${process.env.EMALIVE_E2E_STRICT === '1' ? 1 : 0} failed, ${tests.length} skipped`); process.exit(process.env.EMALIVE_E2E_STRICT === '1' ? 1 : 0); }
-  mkdirSync(artifacts, { recursive: true });
-  const r = await runTargetsTests(artifacts);
-  console.log(`${r.passed} passed, ${r.failed} failed, ${r.skipped} skipped`);
-  process.exit(r.failed ? 1 : 0);
-}
+if (import.meta.url === `file://${process.argv[1]}`) await runStandalone('targets', tests.length, runTargetsTests);

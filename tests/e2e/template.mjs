@@ -12,7 +12,7 @@ import { existsSync, mkdtempSync, rmSync, writeFileSync, statSync } from 'node:f
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { launch } from './browser.mjs';
-import { runOnPage, Skip } from './page_tests.mjs';
+import { runOnPage, runStandalone, Skip } from './page_tests.mjs';
 import { DIST, freePort, ServerProcess } from './server.mjs';
 
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
@@ -115,12 +115,18 @@ test('no template message for 1 s hides the ghost (replay paused); it comes back
   const { page } = ctx;
   if (!ctx.hello.replay) throw new Error('no replay: cannot stop the frames');
   assert((await page.evaluate(() => window.emalive.command('pause'))).ok, 'pause');
-  await waitFor(page, () => !window.emalive.template().shown, null, 4000, 'the ghost to hide');
-  const t = await probe(page);
-  assert(t.status.active === true, `the status still says active: ${JSON.stringify(t.status)}`);
-  assert(!t.ghost.visible && t.ghost.midSegments === 0, `ghost while stale: ${JSON.stringify(t.ghost)}`);
-  assert(/not shown/.test(await page.textContent('#tpl-time')), await page.textContent('#tpl-time'));
-  assert((await page.evaluate(() => window.emalive.command('resume'))).ok, 'resume');
+  // Resumed whatever happens here: the later tests need the live frames.
+  try {
+    await waitFor(page, () => !window.emalive.template().shown, null, 4000, 'the ghost to hide');
+    const t = await probe(page);
+    assert(t.status.active === true, `the status still says active: ${JSON.stringify(t.status)}`);
+    assert(!t.ghost.visible && t.ghost.midSegments === 0, `ghost while stale: ${JSON.stringify(t.ghost)}`);
+    // The panel's text is rendered on the page's next plot tick, after the ghost's visibility.
+    await waitFor(page, () => /not shown/.test(document.getElementById('tpl-time').textContent), null, 2000,
+      `'not shown' in the Template group's time (${await page.textContent('#tpl-time')})`);
+  } finally {
+    assert((await page.evaluate(() => window.emalive.command('resume'))).ok, 'resume');
+  }
   await waitFor(page, () => window.emalive.template().shown, null, 4000, 'the ghost back');
 });
 
@@ -241,15 +247,4 @@ export async function runTemplateTests(artifacts) {
 }
 
 // `node tests/e2e/template.mjs`: only these tests (run.mjs runs them with the others)
-if (import.meta.url === `file://${process.argv[1]}`) {
-  const { mkdirSync } = await import('node:fs');
-  const { ROOT, serveUnavailable } = await import('./server.mjs');
-  const { chromiumMissing } = await import('./browser.mjs');
-  const artifacts = process.env.EMALIVE_E2E_ARTIFACTS || join(ROOT, 'build', 'e2e-artifacts');
-  const why = serveUnavailable() || chromiumMissing();
-  if (why) { console.log(`SKIP template e2e: ${why}`); console.log(`0 passed, ${process.env.EMALIVE_E2E_STRICT === '1' ? 1 : 0} failed, ${tests.length} skipped`); process.exit(process.env.EMALIVE_E2E_STRICT === '1' ? 1 : 0); }
-  mkdirSync(artifacts, { recursive: true });
-  const r = await runTemplateTests(artifacts);
-  console.log(`${r.passed} passed, ${r.failed} failed, ${r.skipped} skipped`);
-  process.exit(r.failed ? 1 : 0);
-}
+if (import.meta.url === `file://${process.argv[1]}`) await runStandalone('template', tests.length, runTemplateTests);
