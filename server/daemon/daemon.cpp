@@ -63,6 +63,14 @@ HubOptions hubOptions(const DaemonConfig& c, double rate_hz) {
   return o;
 }
 
+// A path a client names below a folder of ours (recording.dir): relative, non-empty, no "..".
+bool staysBelow(const std::filesystem::path& rel) {
+  if (rel.empty() || !rel.is_relative()) return false;
+  for (const auto& part : rel)
+    if (part == "..") return false;
+  return true;
+}
+
 CommandOutcome failure(protocol::ErrorCode code, std::string message) {
   CommandOutcome o;
   o.ok = false;
@@ -541,10 +549,7 @@ CommandOutcome Daemon::targetsCommand(const protocol::CommandRequest& cmd) {
       // A client names recordings below the recording folder only (as record_start's dir).
       for (const core::Target& t : set.targets)
         if (t.trajectory) {
-          const std::filesystem::path rel(t.trajectory->file);
-          bool safe = rel.is_relative() && !rel.empty();
-          for (const auto& part : rel) safe = safe && part != "..";
-          if (!safe)
+          if (!staysBelow(t.trajectory->file))
             return failure(protocol::ErrorCode::BadMessage,
                            "targets: a path's 'file' must be relative to recording.dir, without '..'");
         }
@@ -588,9 +593,7 @@ CommandOutcome Daemon::templateCommand(const protocol::CommandRequest& cmd) {
   // Only recordings below the recording folder (as record_start's dir): clients never name
   // arbitrary files of the server.
   const fs::path rel(cmd.file);
-  bool safe = rel.is_relative();
-  for (const auto& part : rel) safe = safe && part != "..";
-  if (!safe)
+  if (!staysBelow(rel))
     return failure(protocol::ErrorCode::BadMessage, "template_start: 'args.file' must be relative to recording.dir, without '..'");
   const fs::path file = fs::path(config_.recording.dir) / rel;
   std::error_code ec;
@@ -685,8 +688,8 @@ CommandOutcome Daemon::startRecording(const std::string& sub_dir) {
   if (!sub_dir.empty()) {
     // A client may only choose a folder below the configured one.
     const fs::path rel(sub_dir);
-    bool safe = rel.is_relative();
-    for (const auto& part : rel) safe = safe && part != ".." && part != ".";
+    bool safe = staysBelow(rel);
+    for (const auto& part : rel) safe = safe && part != ".";
     if (!safe)
       return failure(protocol::ErrorCode::BadMessage,
                      "record_start: 'args.dir' must be a relative folder without '..' (it is created below recording.dir)");
